@@ -1,0 +1,3 @@
+zeroField Su;
+zeroField Sp;
+zeroField divU;
