@@ -1,0 +1,94 @@
+"""Reading a case's fields and geometry (through foamlib)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from foamlib import FoamFieldFile
+from numpy.typing import NDArray
+
+from . import foam
+
+
+def times(case: Path) -> list[str]:
+    """The case's time folders (0 included), in time order."""
+    found = []
+    for path in Path(case).iterdir():
+        if not path.is_dir():
+            continue
+        try:
+            value = float(path.name)
+        except ValueError:
+            continue
+        found.append((value, path.name))
+    return [name for _, name in sorted(found)]
+
+
+def latest_time(case: Path) -> str:
+    all_times = times(case)
+    if not all_times:
+        raise FileNotFoundError(f"{case} has no time folders")
+    return all_times[-1]
+
+
+def read_field(case: Path, name: str, time: str) -> NDArray[np.float64]:
+    """The internal field `name` at `time`: shape (cells,) or (cells, 3)."""
+    path = Path(case) / time / name
+    if not path.is_file():
+        raise FileNotFoundError(f"field {path} does not exist")
+    values = FoamFieldFile(path).internal_field
+    n_cells = _cell_count(case)
+    array = np.asarray(values, dtype=float)
+    if array.ndim == 0:
+        array = np.full(n_cells, float(array))
+    elif array.ndim == 1 and array.shape[0] == 3 and n_cells != 3:
+        array = np.tile(array, (n_cells, 1))
+    return array
+
+
+def write_internal_field(case: Path, name: str, time: str, values: NDArray[np.float64]) -> None:
+    """Replace the internal field of an existing field file (boundaries kept)."""
+    path = Path(case) / time / name
+    if not path.is_file():
+        raise FileNotFoundError(f"field {path} does not exist")
+    FoamFieldFile(path).internal_field = np.asarray(values, dtype=float)
+
+
+def cell_centres(case: Path) -> NDArray[np.float64]:
+    """Cell centres, shape (cells, 3), written once by `postProcess`."""
+    case = Path(case)
+    path = case / "constant" / "C"
+    if not path.is_file():
+        foam.run(
+            ["postProcess", "-func", "writeCellCentres", "-time", "0", "-noFunctionObjects"],
+            case,
+            log_name="writeCellCentres",
+        )
+        (case / "0" / "C").replace(path)
+        for extra in ("Cx", "Cy", "Cz"):
+            (case / "0" / extra).unlink(missing_ok=True)
+    return np.asarray(FoamFieldFile(path).internal_field, dtype=float)
+
+
+def cell_volumes(case: Path) -> NDArray[np.float64]:
+    """Cell volumes, shape (cells,), written once by `postProcess`."""
+    case = Path(case)
+    path = case / "constant" / "V"
+    if not path.is_file():
+        foam.run(
+            ["postProcess", "-func", "writeCellVolumes", "-time", "0", "-noFunctionObjects"],
+            case,
+            log_name="writeCellVolumes",
+        )
+        (case / "0" / "V").replace(path)
+    return np.asarray(FoamFieldFile(path).internal_field, dtype=float)
+
+
+def _cell_count(case: Path) -> int:
+    owner = FoamFieldFile(Path(case) / "constant" / "polyMesh" / "owner")
+    note = owner.get(("FoamFile", "note"), "")
+    for token in str(note).split():
+        if token.startswith("nCells:"):
+            return int(token.split(":")[1])
+    raise ValueError(f"cannot read the cell count from {case}/constant/polyMesh/owner")

@@ -1,0 +1,106 @@
+"""Running OpenFOAM commands with pysilo's build of the solver.
+
+`./Allsetup` writes `.build/foam-env.json`; this module turns it into the
+environment every OpenFOAM command needs (Debian's binaries want
+`WM_PROJECT_DIR`, the project's library must be on `LD_LIBRARY_PATH`).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+PROJECT_ROOT = Path(__file__).resolve().parent.parent
+
+
+class FoamError(RuntimeError):
+    """An OpenFOAM command failed; the message names the case and the log."""
+
+
+@dataclass(frozen=True)
+class FoamEnvironment:
+    project_dir: Path
+    bin_dir: Path
+    lib_dir: Path
+    mode: str
+
+    @property
+    def solver(self) -> Path:
+        return self.bin_dir / "granularInterFoam"
+
+    @property
+    def viscosity_library(self) -> Path:
+        return self.lib_dir / "libmuIViscosity.so"
+
+    def variables(self) -> dict[str, str]:
+        env = dict(os.environ)
+        env["WM_PROJECT"] = "OpenFOAM"
+        env["WM_PROJECT_VERSION"] = "v1912"
+        env["WM_PROJECT_DIR"] = str(self.project_dir)
+        env["PATH"] = f"{self.bin_dir}{os.pathsep}{env.get('PATH', '')}"
+        old = env.get("LD_LIBRARY_PATH")
+        env["LD_LIBRARY_PATH"] = str(self.lib_dir) + (f"{os.pathsep}{old}" if old else "")
+        env["OMPI_ALLOW_RUN_AS_ROOT"] = "1"
+        env["OMPI_ALLOW_RUN_AS_ROOT_CONFIRM"] = "1"
+        # Keep OpenFOAM from using more threads than the machine is asked for
+        env.setdefault("OMP_NUM_THREADS", "1")
+        return env
+
+
+@lru_cache(maxsize=1)
+def environment(build_dir: Path | None = None) -> FoamEnvironment:
+    """The OpenFOAM environment set up by `./Allsetup`."""
+    build = Path(build_dir or os.environ.get("PYSILO_BUILD_DIR", PROJECT_ROOT / ".build"))
+    config = build / "foam-env.json"
+    if not config.is_file():
+        raise FoamError(
+            f"{config} not found: run ./Allsetup first (it builds granularInterFoam)"
+        )
+    data = json.loads(config.read_text())
+    env = FoamEnvironment(
+        project_dir=Path(data["WM_PROJECT_DIR"]),
+        bin_dir=Path(data["bin"]),
+        lib_dir=Path(data["lib"]),
+        mode=data["mode"],
+    )
+    if not env.solver.is_file():
+        raise FoamError(f"{env.solver} is missing: run ./Allsetup")
+    return env
+
+
+def run(
+    command: list[str],
+    case: Path,
+    log_name: str | None = None,
+    timeout: float | None = None,
+) -> Path:
+    """Run one OpenFOAM command in `case`, its output kept in `log.<name>`.
+
+    Raises FoamError with the log's last lines if the command fails.
+    """
+    case = Path(case)
+    log = case / f"log.{log_name or Path(command[0]).name}"
+    with open(log, "w") as out:
+        try:
+            proc = subprocess.run(
+                command,
+                cwd=case,
+                env={**environment().variables(), "PWD": str(case.resolve())},
+                stdout=out,
+                stderr=subprocess.STDOUT,
+                timeout=timeout,
+                check=False,
+            )
+        except subprocess.TimeoutExpired as exc:
+            raise FoamError(f"{' '.join(command)} in {case} timed out after {timeout} s") from exc
+    if proc.returncode != 0:
+        tail = "\n".join(log.read_text(errors="replace").splitlines()[-25:])
+        raise FoamError(
+            f"{' '.join(command)} failed in {case} (exit {proc.returncode}); "
+            f"log {log}:\n{tail}"
+        )
+    return log
