@@ -193,3 +193,250 @@ def _previous_time(case: Path, time: str) -> str:
     if index == 0:
         raise ValueError(f"{case} has no time before {time}")
     return all_times[index - 1]
+
+
+# -------------------------------------------------------------- plane shear
+
+
+@dataclass
+class ShearResult:
+    shear_rate: float
+    pressure: float
+    eta: NDArray[np.float64]
+    """Granular dynamic viscosity the solver computed, per cell."""
+    p: NDArray[np.float64]
+    gamma_dot: NDArray[np.float64]
+    """Shear rate of the solver's velocity field, per cell."""
+    case: Path
+
+
+def plane_shear(
+    case: Path,
+    shear_rate: float,
+    pressure: float,
+    params: MuIParameters = MuIParameters(),
+    height: float = 10.0,
+    cells: int = 10,
+    steps: int = 5,
+    solver: str = "granularInterFoam",
+    libs: tuple[str, ...] = (),
+) -> ShearResult:
+    """Grains sheared at a known rate under a known uniform pressure (no gravity).
+
+    The steady profile of plane shear is linear whatever the viscosity, and
+    the run starts on it, so I = shear_rate d / sqrt(pressure/rho_s) is known
+    and the solver's viscosity can be held against the friction law.
+    """
+    values = {
+        **transport_values(params),
+        **Numerics(adjust_time_step=False, delta_t=0.01).values(),
+        "solver": solver,
+        "libs": list(libs),
+        "height": height,
+        "n_y": cells,
+        "gravity": (0.0, 0.0),
+        "h_ref": 0.0,
+        "lid_speed": shear_rate * height,
+        "p_ref_value": pressure,
+        "end_time": 0.01 * steps,
+        "write_interval": 0.01 * steps,
+        "write_control": "timeStep",
+    }
+    values["write_interval"] = steps
+    render_case(["common", "shear"], case, values)
+    prepare(case)
+    y = cell_centres(case)[:, 1]
+    u0 = np.zeros((y.size, 3))
+    u0[:, 0] = shear_rate * y
+    write_internal_field(case, "U", "0", u0)
+    solve(case, solver)
+    last = latest_time(case)
+    u = read_field(case, "U", last)[:, 0]
+    # Shear rate of the final field, as the solver's Gauss gradient sees it
+    # (walls: the wall value; inside: central differences).
+    faces = np.concatenate(([0.0], 0.5 * (u[1:] + u[:-1]), [shear_rate * height]))
+    gamma_dot = np.abs(np.diff(faces)) / (height / cells)
+    return ShearResult(
+        shear_rate=shear_rate,
+        pressure=pressure,
+        eta=read_field(case, "nu1", last) * params.rho_bulk,
+        p=read_field(case, "p", last),
+        gamma_dot=gamma_dot,
+        case=case,
+    )
+
+
+# ------------------------------------------------------ collapsing column
+
+
+def collapsing_column(
+    case: Path,
+    solver: str,
+    steps: int = 40,
+    cells: int = 32,
+    nu_granular: float = 0.05,
+    params: MuIParameters = MuIParameters(),
+) -> dict[str, NDArray[np.float64]]:
+    """A Newtonian column collapsing in an open box; returns the final fields.
+
+    For holding granularInterFoam against stock interFoam with `Newtonian`
+    in place of `muI`: fixed time step, ascii output at full precision.
+    """
+    values = {
+        **transport_values(params, granular_model="Newtonian", nu_granular=nu_granular),
+        **Numerics(adjust_time_step=False, delta_t=0.02, momentum_predictor=True).values(),
+        "solver": solver,
+        "libs": [],
+        "width": 20.0,
+        "height": 20.0,
+        "n_x": cells,
+        "n_y": cells,
+        "column_width": 8.0,
+        "column_height": 12.0,
+        "gravity": (0.0, -1.0),
+        "h_ref": 20.0,
+        "end_time": 0.02 * steps,
+        "write_interval": steps,
+        "write_control": "timeStep",
+        "write_format": "ascii",
+        "write_precision": 17,
+    }
+    render_case(["common", "column"], case, values)
+    prepare(case)
+    solve(case, solver)
+    last = latest_time(case)
+    return {name: read_field(case, name, last) for name in ("U", "p_rgh", "alpha.granular", "p")}
+
+
+# ----------------------------------------------------------- silo, no insert
+
+
+@dataclass
+class SiloBoxResult:
+    time: NDArray[np.float64]
+    grain_mass: NDArray[np.float64]
+    """Granular mass in the silo, integral of alpha rho_granular dA, per unit depth."""
+    outflow: NDArray[np.float64]
+    """Granular mass flow rate out through the orifice, per unit depth."""
+    alpha_min: float
+    alpha_max: float
+    finite: bool
+    case: Path
+    params: MuIParameters = MuIParameters()
+
+    def flow_rate(self, start: float) -> float:
+        """Q = -(dM/dt)/(phi_max rho_s) from a straight-line fit of M over t >= start.
+
+        A first estimate; pysilo's post-processing finds the steady window itself.
+        """
+        window = self.time >= start
+        slope = np.polyfit(self.time[window], self.grain_mass[window], 1)[0]
+        return float(-slope / (self.params.phi_max * self.params.rho_s))
+
+
+def silo_box(
+    case: Path,
+    width: float = 150.0,
+    height: float = 150.0,
+    fill_height: float = 135.0,
+    orifice: float = 9.375,
+    cells_across: int = 128,
+    end_time: float = 30.0,
+    params: MuIParameters = MuIParameters(),
+    numerics: Numerics = Numerics(momentum_predictor=False, max_co=0.5, max_delta_t=0.02),
+    solver: str = "granularInterFoam",
+) -> SiloBoxResult:
+    """A flat-bottomed silo without insert discharging through its orifice.
+
+    A hand-written blockMesh case (three block columns); the case generator
+    of the pysilo package supersedes it for silos with inserts.
+    """
+    dx = width / cells_across
+    n_orifice = round(orifice / dx)
+    n_side = (cells_across - n_orifice) // 2
+    if abs(n_orifice * dx - orifice) > 1e-9 * orifice or 2 * n_side + n_orifice != cells_across:
+        raise ValueError(
+            f"cells_across={cells_across} does not put the orifice ({orifice}) on whole "
+            f"cells centred in the width {width}"
+        )
+    n_y = round(height / dx)
+    rho_g = params.rho_bulk
+    functions = f"""
+    grainVolume
+    {{
+        type            volFieldValue;
+        libs            ("libfieldFunctionObjects.so");
+        writeControl    timeStep;
+        writeInterval   1;
+        log             false;
+        writeFields     false;
+        regionType      all;
+        operation       volIntegrate;
+        fields          (alpha.granular);
+    }}
+    outflow
+    {{
+        type            surfaceFieldValue;
+        libs            ("libfieldFunctionObjects.so");
+        writeControl    timeStep;
+        writeInterval   1;
+        log             false;
+        writeFields     false;
+        regionType      patch;
+        name            outlet;
+        operation       weightedSum;
+        weightField     alpha.granular;
+        fields          (phi);
+    }}
+"""
+    values = {
+        **transport_values(params),
+        **numerics.values(),
+        "solver": solver,
+        "libs": [],
+        "width": width,
+        "height": n_y * dx,
+        "x1": n_side * dx,
+        "x2": (n_side + n_orifice) * dx,
+        "n_side": n_side,
+        "n_orifice": n_orifice,
+        "n_y": n_y,
+        "fill_height": fill_height,
+        "fill_p_rgh": (params.rho_air - rho_g) * (n_y * dx - fill_height),
+        "gravity": (0.0, -1.0),
+        "h_ref": n_y * dx,
+        "end_time": end_time,
+        "write_interval": end_time / 3,
+        "functions": functions,
+    }
+    render_case(["common", "silo"], case, values)
+    prepare(case)
+    solve(case, solver)
+
+    volume = _function_object_table(case, "grainVolume")
+    flow = _function_object_table(case, "outflow")
+    last = latest_time(case)
+    alpha = read_field(case, "alpha.granular", last)
+    finite = all(
+        np.all(np.isfinite(read_field(case, name, last))) for name in ("U", "p_rgh", "alpha.granular")
+    )
+    return SiloBoxResult(
+        time=volume[:, 0],
+        grain_mass=volume[:, 1] * rho_g,
+        outflow=np.interp(volume[:, 0], flow[:, 0], flow[:, 1]) * rho_g,
+        alpha_min=float(alpha.min()),
+        alpha_max=float(alpha.max()),
+        finite=finite,
+        case=case,
+        params=params,
+    )
+
+
+def _function_object_table(case: Path, name: str) -> NDArray[np.float64]:
+    """A function object's .dat table(s) over all restarts, in time order."""
+    files = sorted((Path(case) / "postProcessing" / name).rglob("*.dat"))
+    if not files:
+        raise FileNotFoundError(f"{case}/postProcessing/{name} has no .dat table")
+    rows = np.concatenate([np.atleast_2d(np.loadtxt(f, comments="#")) for f in files])
+    order = np.argsort(rows[:, 0], kind="stable")
+    return rows[order]
