@@ -361,34 +361,6 @@ def silo_box(
         )
     n_y = round(height / dx)
     rho_g = params.rho_bulk
-    functions = f"""
-    grainVolume
-    {{
-        type            volFieldValue;
-        libs            ("libfieldFunctionObjects.so");
-        writeControl    timeStep;
-        writeInterval   1;
-        log             false;
-        writeFields     false;
-        regionType      all;
-        operation       volIntegrate;
-        fields          (alpha.granular);
-    }}
-    outflow
-    {{
-        type            surfaceFieldValue;
-        libs            ("libfieldFunctionObjects.so");
-        writeControl    timeStep;
-        writeInterval   1;
-        log             false;
-        writeFields     false;
-        regionType      patch;
-        name            outlet;
-        operation       weightedSum;
-        weightField     alpha.granular;
-        fields          (phi);
-    }}
-"""
     values = {
         **transport_values(params),
         **numerics.values(),
@@ -401,13 +373,15 @@ def silo_box(
         "n_side": n_side,
         "n_orifice": n_orifice,
         "n_y": n_y,
+        "thickness": 1.0,
+        "insert": False,
         "fill_height": fill_height,
         "fill_p_rgh": (params.rho_air - rho_g) * (n_y * dx - fill_height),
         "gravity": (0.0, -1.0),
         "h_ref": n_y * dx,
         "end_time": end_time,
         "write_interval": end_time / 3,
-        "functions": functions,
+        "functions": '#include "siloFunctions"',
     }
     render_case(["common", "silo"], case, values)
     prepare(case)

@@ -1,0 +1,150 @@
+"""A run's configuration: one typed object, validated once, from a file or a dict.
+
+File form (YAML or TOML), every key optional:
+
+    silo:     {width: 150, height: 150, fill_height: 135, orifice: 9.375}
+    insert:   {shape: diamond, width: 9.375, height: 9.375, x: 75, top: 75}
+    mesh:     {cells_across: 128, refinement: 1}
+    rheology: {mu_s: 0.62, dmu: 0.48, I_0: 0.6, eta_max: 1800, phi_max: 0.6, ...}
+    numerics: {momentum_predictor: false, max_co: 0.5, max_delta_t: 0.02, ...}
+    run:      {end_time: 60, eta_air: 0.001}
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .geometry import GeometryError, Insert, Scene, Silo
+from .mesh import MeshSettings
+from .rheology import MuIParameters
+from .validation import ETA_AIR, Numerics
+
+#: The default numerics of silo runs: stock interFoam's stable settings with
+#: mu(I) (../shared/notes/expected-behaviour.md); the coupling issue revisits them.
+SILO_NUMERICS = Numerics(momentum_predictor=False, max_co=0.5, max_alpha_co=0.5, max_delta_t=0.02)
+
+
+class ConfigError(ValueError):
+    """A configuration that cannot run; the message names the key and the value."""
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    scene: Scene = field(default_factory=Scene)
+    mesh: MeshSettings = field(default_factory=MeshSettings)
+    rheology: MuIParameters = field(default_factory=MuIParameters)
+    numerics: Numerics = SILO_NUMERICS
+    end_time: float = 60.0
+    eta_air: float = ETA_AIR
+
+    def validate(self) -> "RunConfig":
+        try:
+            self.scene.validate()
+            self.mesh.validate()
+            from .mesh import mesh_values
+
+            mesh_values(self.scene, self.mesh)
+        except GeometryError as exc:
+            raise ConfigError(str(exc)) from exc
+        for name in ("end_time", "eta_air"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or value <= 0:
+                raise ConfigError(f"run.{name} = {value!r} must be a positive number")
+        for name in ("mu_s", "dmu", "I_0", "d", "rho_s", "eta_max", "phi_max", "rho_air"):
+            value = getattr(self.rheology, name)
+            if not isinstance(value, (int, float)) or value <= 0:
+                raise ConfigError(f"rheology.{name} = {value!r} must be a positive number")
+        if self.rheology.phi_max > 1:
+            raise ConfigError(f"rheology.phi_max = {self.rheology.phi_max} must be at most 1")
+        for name in ("max_co", "max_alpha_co", "max_delta_t", "delta_t"):
+            value = getattr(self.numerics, name)
+            if not isinstance(value, (int, float)) or value <= 0:
+                raise ConfigError(f"numerics.{name} = {value!r} must be a positive number")
+        return self
+
+    def to_mapping(self) -> dict[str, Any]:
+        insert = dataclasses.asdict(self.scene.insert)
+        if insert["vertices"] is not None:
+            insert["vertices"] = [list(v) for v in insert["vertices"]]
+        return {
+            "silo": dataclasses.asdict(self.scene.silo),
+            "insert": insert,
+            "mesh": dataclasses.asdict(self.mesh),
+            "rheology": dataclasses.asdict(self.rheology),
+            "numerics": dataclasses.asdict(self.numerics),
+            "run": {"end_time": self.end_time, "eta_air": self.eta_air},
+        }
+
+
+def from_mapping(data: Mapping[str, Any]) -> RunConfig:
+    """Build and validate a RunConfig; unknown keys are errors, not ignored."""
+    sections = {"silo", "insert", "mesh", "rheology", "numerics", "run"}
+    unknown = set(data) - sections
+    if unknown:
+        raise ConfigError(
+            f"unknown section(s) {', '.join(sorted(unknown))}; allowed: {', '.join(sorted(sections))}"
+        )
+    insert_data = dict(data.get("insert", {}))
+    if "gap" in insert_data and "top" not in insert_data:
+        insert_data["top"] = None
+    if insert_data.get("vertices") is not None:
+        insert_data["vertices"] = tuple(tuple(float(c) for c in v) for v in insert_data["vertices"])
+    run = dict(data.get("run", {}))
+    _check_keys("run", run, {"end_time", "eta_air"})
+    config = RunConfig(
+        scene=Scene(
+            silo=_build("silo", Silo, data.get("silo", {})),
+            insert=_build("insert", Insert, insert_data),
+        ),
+        mesh=_build("mesh", MeshSettings, data.get("mesh", {})),
+        rheology=_build("rheology", MuIParameters, data.get("rheology", {})),
+        numerics=_build("numerics", Numerics, {**dataclasses.asdict(SILO_NUMERICS), **data.get("numerics", {})}),
+        end_time=run.get("end_time", RunConfig.end_time),
+        eta_air=run.get("eta_air", RunConfig.eta_air),
+    )
+    return config.validate()
+
+
+def load(path: Path) -> RunConfig:
+    """Read a YAML (.yaml, .yml) or TOML (.toml) configuration file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"configuration file {path} does not exist")
+    text = path.read_text()
+    if path.suffix == ".toml":
+        data = tomllib.loads(text)
+    elif path.suffix in (".yaml", ".yml"):
+        data = yaml.safe_load(text) or {}
+    else:
+        raise ConfigError(f"configuration file {path}: use .yaml, .yml or .toml")
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"configuration file {path} must hold a mapping of sections")
+    return from_mapping(data)
+
+
+def save(config: RunConfig, path: Path) -> Path:
+    Path(path).write_text(yaml.safe_dump(config.to_mapping(), sort_keys=False))
+    return Path(path)
+
+
+def _check_keys(section: str, values: Mapping[str, Any], allowed: set[str]) -> None:
+    unknown = set(values) - allowed
+    if unknown:
+        raise ConfigError(
+            f"unknown key(s) {', '.join(f'{section}.{k}' for k in sorted(unknown))}; "
+            f"allowed: {', '.join(sorted(allowed))}"
+        )
+
+
+def _build(section: str, cls: type, values: Mapping[str, Any]):
+    if not isinstance(values, Mapping):
+        raise ConfigError(f"section {section} must be a mapping, got {values!r}")
+    _check_keys(section, values, {f.name for f in dataclasses.fields(cls)})
+    return cls(**values)

@@ -1,0 +1,259 @@
+"""Silo and insert geometry (SPEC 2): shapes, exact areas, validation. No I/O.
+
+Lengths are in particle diameters d. The silo is [0, width] x [0, height]
+with a centred orifice in its base; an insert is a closed shape inside it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+SHAPES = ("none", "diamond", "square", "circle", "triangle_up", "triangle_down", "polygon")
+#: The reference orifice width W of SPEC 2; inserts default to sizes in W.
+REFERENCE_ORIFICE = 9.375
+MIN_CELLS_ACROSS_ORIFICE = 8
+
+
+class GeometryError(ValueError):
+    """A silo or insert that cannot be built; the message names the parameter."""
+
+
+@dataclass(frozen=True)
+class Silo:
+    width: float = 150.0
+    height: float = 150.0
+    fill_height: float = 135.0
+    orifice: float = REFERENCE_ORIFICE
+
+    def validate(self) -> None:
+        for name in ("width", "height", "fill_height", "orifice"):
+            _require_positive(f"silo.{name}", getattr(self, name))
+        if self.orifice >= self.width:
+            raise GeometryError(
+                f"silo.orifice = {self.orifice} must be less than silo.width = {self.width}"
+            )
+        if self.fill_height >= self.height:
+            raise GeometryError(
+                f"silo.fill_height = {self.fill_height} must be below silo.height = "
+                f"{self.height} (air above the fill)"
+            )
+
+    @property
+    def axis(self) -> float:
+        return 0.5 * self.width
+
+    @property
+    def orifice_span(self) -> tuple[float, float]:
+        return (self.axis - 0.5 * self.orifice, self.axis + 0.5 * self.orifice)
+
+
+@dataclass(frozen=True)
+class Insert:
+    """An insert: `shape` of `width` x `height`, centred on x, placed by `top` or `gap`.
+
+    `top` is the height of the insert's highest point, `gap` that of its
+    lowest point above the base (SPEC's H_i); give one of them. `vertices`
+    (a polygon's outline, any orientation) are relative to the centre of its
+    bounding box; width and height then follow from them.
+    """
+
+    shape: str = "diamond"
+    width: float | None = None
+    height: float | None = None
+    x: float = 75.0
+    top: float | None = 75.0
+    gap: float | None = None
+    vertices: tuple[tuple[float, float], ...] | None = None
+
+    def size(self) -> tuple[float, float]:
+        """(width, height), with SPEC's defaults in the orifice width W."""
+        if self.shape == "polygon":
+            pts = self._polygon_points()
+            return float(np.ptp(pts[:, 0])), float(np.ptp(pts[:, 1]))
+        default_w, default_h = {
+            "diamond": (1.0, 1.0),
+            "square": (1.0, 1.0),
+            "circle": (1.0, 1.0),
+            "triangle_up": (2.0, 1.0),
+            "triangle_down": (2.0, 1.0),
+        }.get(self.shape, (0.0, 0.0))
+        width = self.width if self.width is not None else default_w * REFERENCE_ORIFICE
+        height = self.height if self.height is not None else default_h * REFERENCE_ORIFICE
+        return width, height
+
+    @property
+    def bottom(self) -> float:
+        _, h = self.size()
+        if self.gap is not None:
+            return self.gap
+        assert self.top is not None
+        return self.top - h
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(x_min, x_max, y_min, y_max) of the insert in the silo."""
+        w, h = self.size()
+        return (self.x - 0.5 * w, self.x + 0.5 * w, self.bottom, self.bottom + h)
+
+    def exact_area(self) -> float:
+        w, h = self.size()
+        if self.shape == "square":
+            return w * h
+        if self.shape == "circle":
+            return math.pi * w * h / 4.0
+        if self.shape in ("diamond", "triangle_up", "triangle_down"):
+            return 0.5 * w * h
+        if self.shape == "polygon":
+            return abs(_signed_area(self._polygon_points()))
+        return 0.0
+
+    def outline(self, circle_segments: int = 720) -> NDArray[np.float64]:
+        """Counter-clockwise outline, shape (n, 2), in silo coordinates.
+
+        The circle (an ellipse if width != height) becomes a polygon of
+        `circle_segments` sides; its area falls short by (pi^2/3)/n^2 relative.
+        """
+        w, h = self.size()
+        cx, cy = self.x, self.bottom + 0.5 * h
+        hw, hh = 0.5 * w, 0.5 * h
+        if self.shape == "square":
+            pts = [(-hw, -hh), (hw, -hh), (hw, hh), (-hw, hh)]
+        elif self.shape == "diamond":
+            pts = [(0, -hh), (hw, 0), (0, hh), (-hw, 0)]
+        elif self.shape == "triangle_up":
+            pts = [(-hw, -hh), (hw, -hh), (0, hh)]
+        elif self.shape == "triangle_down":
+            pts = [(0, -hh), (hw, hh), (-hw, hh)]
+        elif self.shape == "circle":
+            angle = np.linspace(0.0, 2.0 * np.pi, circle_segments, endpoint=False)
+            pts = np.column_stack((hw * np.cos(angle), hh * np.sin(angle)))
+        elif self.shape == "polygon":
+            pts = self._polygon_points()
+            pts = pts - 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+        else:
+            return np.zeros((0, 2))
+        outline = np.asarray(pts, dtype=float) + (cx, cy)
+        if _signed_area(outline) < 0:
+            outline = outline[::-1]
+        return outline
+
+    def validate(self, silo: Silo) -> None:
+        if self.shape not in SHAPES:
+            raise GeometryError(
+                f"insert.shape = {self.shape!r} is unknown; allowed: {', '.join(SHAPES)}"
+            )
+        if self.shape == "none":
+            return
+        if self.shape == "polygon":
+            self._validate_polygon()
+        elif self.vertices is not None:
+            raise GeometryError(
+                f"insert.vertices are only for shape 'polygon', not {self.shape!r}"
+            )
+        for name in ("width", "height"):
+            value = getattr(self, name)
+            if value is not None:
+                _require_positive(f"insert.{name}", value)
+        if (self.top is None) == (self.gap is None):
+            raise GeometryError(
+                f"give exactly one of insert.top and insert.gap (got top = {self.top}, "
+                f"gap = {self.gap})"
+            )
+        x0, x1, y0, y1 = self.bounds()
+        if x0 <= 0.0 or x1 >= silo.width:
+            raise GeometryError(
+                f"insert spans x = {x0:g} to {x1:g} (insert.x = {self.x:g}, width "
+                f"{x1 - x0:g}): it overlaps a side wall; it must lie within 0 < x < {silo.width:g}"
+            )
+        if y0 <= 0.0:
+            where = "the orifice" if _overlaps(x0, x1, *silo.orifice_span) else "the base"
+            raise GeometryError(
+                f"insert reaches down to y = {y0:g}: it overlaps {where}; its lowest "
+                f"point must be above the base (insert.gap > 0)"
+            )
+        if y1 > silo.fill_height:
+            raise GeometryError(
+                f"insert's top at y = {y1:g} sits above the fill (silo.fill_height = "
+                f"{silo.fill_height:g}); it must be buried in the grains"
+            )
+
+    def _polygon_points(self) -> NDArray[np.float64]:
+        if not self.vertices:
+            raise GeometryError("insert.shape 'polygon' needs insert.vertices, a list of [x, y]")
+        return np.asarray(self.vertices, dtype=float).reshape(-1, 2)
+
+    def _validate_polygon(self) -> None:
+        pts = self._polygon_points()
+        if len(pts) < 3:
+            raise GeometryError(f"insert.vertices has {len(pts)} points; a polygon needs at least 3")
+        if self.width is not None or self.height is not None:
+            raise GeometryError("a polygon's size comes from insert.vertices: omit width and height")
+        if abs(_signed_area(pts)) <= 1e-12 * max(np.ptp(pts, axis=0).max(), 1.0) ** 2:
+            raise GeometryError("insert.vertices enclose no area")
+        n = len(pts)
+        for i in range(n):
+            for j in range(i + 1, n):
+                if j == i + 1 or (i == 0 and j == n - 1):
+                    continue
+                if _segments_cross(pts[i], pts[(i + 1) % n], pts[j], pts[(j + 1) % n]):
+                    raise GeometryError(
+                        f"insert.vertices: edges {i}-{(i + 1) % n} and {j}-{(j + 1) % n} "
+                        "cross; the outline must not intersect itself"
+                    )
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A silo with its insert, validated as a whole."""
+
+    silo: Silo = field(default_factory=Silo)
+    insert: Insert = field(default_factory=Insert)
+
+    def validate(self) -> None:
+        self.silo.validate()
+        self.insert.validate(self.silo)
+
+    @property
+    def has_insert(self) -> bool:
+        return self.insert.shape != "none"
+
+
+def cell_size(silo: Silo, cells_across: int) -> float:
+    """Uniform cell size for `cells_across` cells over the silo's width, validated."""
+    if not isinstance(cells_across, int) or cells_across <= 0:
+        raise GeometryError(f"resolution = {cells_across!r} must be a positive whole number of cells")
+    dx = silo.width / cells_across
+    across_orifice = silo.orifice / dx
+    if across_orifice < MIN_CELLS_ACROSS_ORIFICE - 1e-9:
+        needed = math.ceil(MIN_CELLS_ACROSS_ORIFICE * silo.width / silo.orifice)
+        raise GeometryError(
+            f"resolution = {cells_across} cells across puts {across_orifice:.2f} cells across "
+            f"the orifice; at least {MIN_CELLS_ACROSS_ORIFICE} are needed (resolution >= {needed})"
+        )
+    return dx
+
+
+def _require_positive(name: str, value: float) -> None:
+    if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        raise GeometryError(f"{name} = {value!r} must be a positive number")
+
+
+def _signed_area(pts: NDArray[np.float64]) -> float:
+    x, y = pts[:, 0], pts[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def _overlaps(a0: float, a1: float, b0: float, b1: float) -> bool:
+    return a0 < b1 and b0 < a1
+
+
+def _segments_cross(p1, p2, q1, q2) -> bool:
+    def orient(a, b, c) -> float:
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+    d1, d2 = orient(q1, q2, p1), orient(q1, q2, p2)
+    d3, d4 = orient(p1, p2, q1), orient(p1, p2, q2)
+    return (d1 * d2 < 0) and (d3 * d4 < 0)

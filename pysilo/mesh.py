@@ -1,0 +1,195 @@
+"""From a scene to a 2D OpenFOAM mesh.
+
+Route (chosen on ../shared/notes/python-libs-and-meshing.md): blockMesh
+makes the silo in three block columns, so the orifice is an exact patch; with
+an insert, snappyHexMesh cuts the insert (an extruded STL prism) out of a
+one-cell-thick mesh of cubic cells, refined `refinement` levels next to it,
+and extrudeMesh rebuilds a one-layer 2D mesh from the back face. That keeps
+every edge through the thickness parallel to z (checkMesh passes) and
+follows polygon outlines to within round-off. blockMesh + topoSet was
+rejected for its staircase (up to 53% area error on triangles); gmsh for
+its cost (37 to 80 s at 256 across); classy-blocks for needing a block
+topology per shape, where `polygon` takes any outline.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import foam
+from .fields import cell_volumes
+from .geometry import GeometryError, Scene, cell_size
+
+
+@dataclass(frozen=True)
+class MeshSettings:
+    cells_across: int = 128
+    refinement: int = 1
+    """Levels of refinement next to the insert (each halves the cell size)."""
+
+    def validate(self) -> None:
+        if not isinstance(self.refinement, int) or not 0 <= self.refinement <= 4:
+            raise GeometryError(
+                f"mesh.refinement = {self.refinement!r} must be a whole number from 0 to 4"
+            )
+
+
+def mesh_values(scene: Scene, settings: MeshSettings) -> dict[str, object]:
+    """Template values of the silo mesh (blockMesh, snappyHexMesh, extrudeMesh)."""
+    scene.validate()
+    settings.validate()
+    silo = scene.silo
+    dx = cell_size(silo, settings.cells_across)
+    n_orifice = round(silo.orifice / dx)
+    if abs(n_orifice * dx - silo.orifice) > 1e-6 * dx:
+        raise GeometryError(
+            f"resolution = {settings.cells_across}: the orifice ({silo.orifice:g}) is "
+            f"{silo.orifice / dx:.3f} cells wide; choose a resolution that makes it whole"
+        )
+    n_side = settings.cells_across - n_orifice
+    if n_side % 2:
+        raise GeometryError(
+            f"resolution = {settings.cells_across}: {n_side} cells beside the orifice do not "
+            "split evenly between its two sides; choose a resolution of the other parity"
+        )
+    n_side //= 2
+    n_y = round(silo.height / dx)
+    values: dict[str, object] = {
+        "width": silo.width,
+        "height": n_y * dx,
+        "x1": n_side * dx,
+        "x2": (n_side + n_orifice) * dx,
+        "n_side": n_side,
+        "n_orifice": n_orifice,
+        "n_y": n_y,
+        "thickness": dx if scene.has_insert else 1.0,
+        "insert": scene.has_insert,
+        "refinement": settings.refinement,
+        "cells_between_levels": 3,
+        "location_in_mesh": (0.4123 * dx, n_y * dx - 0.5871 * dx),
+    }
+    if scene.has_insert:
+        x0, x1, y0, _ = scene.insert.bounds()
+        if y0 < dx:
+            raise GeometryError(
+                f"insert's lowest point at y = {y0:g} is less than one cell ({dx:g}) above "
+                "the base: the gap would not be resolved; raise insert.gap or the resolution"
+            )
+    return values
+
+
+def write_insert_surface(scene: Scene, path: Path, thickness: float) -> Path:
+    """The insert as a closed STL prism through (and beyond) the mesh's thickness."""
+    outline = scene.insert.outline()
+    z0, z1 = -0.5 * thickness, 1.5 * thickness
+    triangles: list[tuple[NDArray[np.float64], ...]] = []
+    n = len(outline)
+    for i in range(n):
+        a, b = outline[i], outline[(i + 1) % n]
+        pa0, pb0 = np.array([*a, z0]), np.array([*b, z0])
+        pa1, pb1 = np.array([*a, z1]), np.array([*b, z1])
+        triangles += [(pa0, pb0, pb1), (pa0, pb1, pa1)]
+    for i, j, k in _triangulate(outline):
+        bottom = [np.array([*outline[m], z0]) for m in (i, k, j)]
+        top = [np.array([*outline[m], z1]) for m in (i, j, k)]
+        triangles += [tuple(bottom), tuple(top)]
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    lines = ["solid insert"]
+    for tri in triangles:
+        normal = np.cross(tri[1] - tri[0], tri[2] - tri[0])
+        normal = normal / max(np.linalg.norm(normal), 1e-300)
+        lines.append(f"  facet normal {normal[0]:.9g} {normal[1]:.9g} {normal[2]:.9g}")
+        lines.append("    outer loop")
+        lines += [f"      vertex {p[0]:.12g} {p[1]:.12g} {p[2]:.12g}" for p in tri]
+        lines.append("    endloop")
+        lines.append("  endfacet")
+    lines.append("endsolid insert")
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+@dataclass(frozen=True)
+class MeshQuality:
+    cells: int
+    ok: bool
+    max_non_orthogonality: float
+    insert_area: float
+    """The area the mesh leaves out for the insert."""
+    insert_area_error: float
+    """|meshed - exact| / exact insert area (0 without an insert)."""
+
+
+def check(case: Path, scene: Scene) -> MeshQuality:
+    """checkMesh's verdict and the insert's area as meshed."""
+    log = foam.run(["checkMesh", "-constant"], case, log_name="checkMesh")
+    text = log.read_text()
+    cells = int(re.search(r"^\s*cells:\s+(\d+)", text, re.M).group(1))
+    non_ortho = re.search(r"Mesh non-orthogonality Max:\s*([0-9.eE+-]+)", text)
+    volumes = cell_volumes(case)
+    thickness = _thickness(case)
+    silo = scene.silo
+    meshed_height = float(_block_height(case))
+    hole = silo.width * meshed_height - volumes.sum() / thickness
+    exact = scene.insert.exact_area()
+    error = abs(hole - exact) / exact if exact > 0 else abs(hole)
+    return MeshQuality(
+        cells=cells,
+        ok="Mesh OK." in text,
+        max_non_orthogonality=float(non_ortho.group(1)) if non_ortho else 0.0,
+        insert_area=float(hole),
+        insert_area_error=float(error),
+    )
+
+
+def _thickness(case: Path) -> float:
+    from foamlib import FoamFile
+
+    points = np.asarray(FoamFile(Path(case) / "constant" / "polyMesh" / "points")[None], dtype=float)
+    return float(np.ptp(points[:, 2]))
+
+
+def _block_height(case: Path) -> float:
+    from foamlib import FoamFile
+
+    points = np.asarray(FoamFile(Path(case) / "constant" / "polyMesh" / "points")[None], dtype=float)
+    return float(np.ptp(points[:, 1]))
+
+
+def _triangulate(outline: NDArray[np.float64]) -> list[tuple[int, int, int]]:
+    """Ear clipping of a simple counter-clockwise polygon."""
+    remaining = list(range(len(outline)))
+    triangles: list[tuple[int, int, int]] = []
+
+    def cross(o, a, b) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    guard = 0
+    while len(remaining) > 3:
+        guard += 1
+        if guard > 10 * len(outline) ** 2:
+            raise GeometryError("insert outline could not be triangulated (is it simple?)")
+        for idx in range(len(remaining)):
+            i, j, k = remaining[idx - 1], remaining[idx], remaining[(idx + 1) % len(remaining)]
+            a, b, c = outline[i], outline[j], outline[k]
+            if cross(a, b, c) <= 0:
+                continue  # reflex or degenerate corner
+            inside = False
+            for m in remaining:
+                if m in (i, j, k):
+                    continue
+                p = outline[m]
+                if cross(a, b, p) >= 0 and cross(b, c, p) >= 0 and cross(c, a, p) >= 0:
+                    inside = True
+                    break
+            if not inside:
+                triangles.append((i, j, k))
+                del remaining[idx]
+                break
+    triangles.append(tuple(remaining))  # type: ignore[arg-type]
+    return triangles
