@@ -8,7 +8,12 @@ import sys
 import time
 from pathlib import Path
 
+from . import case as case_module
+from . import config as config_module
+from . import post as post_module
+from . import run as run_module
 from . import validation
+from .config import ConfigError
 from .foam import FoamError
 
 
@@ -63,9 +68,105 @@ def _silo_box(args: argparse.Namespace) -> int:
     return 0
 
 
+def _config(args: argparse.Namespace) -> config_module.RunConfig:
+    """The configuration file (if any) with the command line's overrides."""
+    data: dict = {}
+    if args.config:
+        path = Path(args.config)
+        if not path.is_file():
+            raise ConfigError(f"configuration file {path} does not exist")
+        data = config_module.load(path).to_mapping()
+    insert = data.setdefault("insert", {})
+    if args.shape is not None:
+        insert["shape"] = args.shape
+        insert.pop("vertices", None)
+    if args.resolution is not None:
+        data.setdefault("mesh", {})["cells_across"] = args.resolution
+    if args.end_time is not None:
+        data.setdefault("run", {})["end_time"] = args.end_time
+    return config_module.from_mapping(data)
+
+
+def _mesh(args: argparse.Namespace) -> int:
+    config = _config(args)
+    start = time.perf_counter()
+    folder = case_module.write_case(config, Path(args.case), force=args.force)
+    quality = case_module.mesh_quality(config, folder)
+    print(
+        f"{folder}: {quality.cells} cells, checkMesh {'OK' if quality.ok else 'FAILED'}, "
+        f"max non-orthogonality {quality.max_non_orthogonality:.1f}, insert area "
+        f"{quality.insert_area:.3f} (error {100 * quality.insert_area_error:.3f}%), "
+        f"{time.perf_counter() - start:.1f} s"
+    )
+    return 0 if quality.ok else 1
+
+
+def _print_results(folder: Path, results: dict) -> None:
+    q = results["flow_rate"]
+    s = results["static_fraction"]
+    cost = results.get("cost", {})
+    print(
+        f"{folder}: Q = {q['Q']:.3f} +- {q['uncertainty']:.3f} (fit over t in "
+        f"[{q['window'][0]:.1f}, {q['window'][1]:.1f}]); static fraction {s['total']:.4f} "
+        f"(above the insert {s['above_insert']:.4f}, elsewhere {s['rest']:.4f}) at t = {s['time']:g}; "
+        f"{results['cells']} cells"
+        + (f", {cost['steps']} steps, wall time {cost['wall_time']:.0f} s" if cost else "")
+    )
+    print(f"  pictures: {', '.join(str(folder / p) for p in results['pictures'])}")
+
+
+def _run(args: argparse.Namespace) -> int:
+    folder = Path(args.case)
+    if args.resume and args.force:
+        raise ConfigError("--resume and --force exclude each other")
+    if args.resume:
+        if not (folder / case_module.CONFIG_NAME).is_file():
+            raise ConfigError(f"--resume: {folder} holds no pysilo case")
+    else:
+        config = _config(args)
+        case_module.write_case(config, folder, force=args.force)
+    record = run_module.run_case(folder, ranks=args.np, resume=args.resume)
+    if record.status == "interrupted":
+        print(f"{folder}: interrupted at t = {record.reached_time:g}; continue with --resume")
+        return 130
+    results = post_module.post_process(folder, cost=record.to_dict())
+    _print_results(folder, results)
+    return 0
+
+
+def _post(args: argparse.Namespace) -> int:
+    folder = Path(args.case)
+    results = post_module.post_process(folder)
+    _print_results(folder, results)
+    return 0
+
+
+def _add_case_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("config", nargs="?", help="configuration file (.yaml or .toml)")
+    parser.add_argument("--shape", help="insert shape (overrides the file)")
+    parser.add_argument("--resolution", type=int, help="cells across the silo (default 128)")
+    parser.add_argument("--end-time", type=float, help="simulated end time")
+    parser.add_argument("--case", default="runs/silo", help="case folder (default runs/silo)")
+    parser.add_argument("--force", action="store_true", help="replace an existing case")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pysilo", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
+
+    mesh = commands.add_parser("mesh", help="write and mesh a silo case, and check the mesh")
+    _add_case_options(mesh)
+    mesh.set_defaults(run=_mesh)
+
+    run = commands.add_parser("run", help="mesh, run and post-process a silo case")
+    _add_case_options(run)
+    run.add_argument("--np", type=_positive(int, "--np"), default=1, help="MPI ranks (default 1)")
+    run.add_argument("--resume", action="store_true", help="continue an interrupted run")
+    run.set_defaults(run=_run)
+
+    post = commands.add_parser("post", help="post-process a finished run again")
+    post.add_argument("--case", default="runs/silo", help="case folder")
+    post.set_defaults(run=_post)
 
     incline = commands.add_parser(
         "incline", help="steady flow down a rough incline against the Bagnold profile"
@@ -95,7 +196,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.run(args)
-    except (FoamError, ValueError) as exc:
+    except (FoamError, ValueError, FileExistsError, run_module.RunError, post_module.PostError) as exc:
         print(f"pysilo: error: {exc}", file=sys.stderr)
         return 1
 

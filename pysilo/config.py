@@ -91,7 +91,9 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
         raise ConfigError(
             f"unknown section(s) {', '.join(sorted(unknown))}; allowed: {', '.join(sorted(sections))}"
         )
+    silo = _build("silo", Silo, data.get("silo", {}))
     insert_data = dict(data.get("insert", {}))
+    insert_data.setdefault("x", silo.axis)  # centred unless placed
     if "gap" in insert_data and "top" not in insert_data:
         insert_data["top"] = None
     if insert_data.get("vertices") is not None:
@@ -100,7 +102,7 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
     _check_keys("run", run, {"end_time", "eta_air"})
     config = RunConfig(
         scene=Scene(
-            silo=_build("silo", Silo, data.get("silo", {})),
+            silo=silo,
             insert=_build("insert", Insert, insert_data),
         ),
         mesh=_build("mesh", MeshSettings, data.get("mesh", {})),
@@ -146,5 +148,18 @@ def _check_keys(section: str, values: Mapping[str, Any], allowed: set[str]) -> N
 def _build(section: str, cls: type, values: Mapping[str, Any]):
     if not isinstance(values, Mapping):
         raise ConfigError(f"section {section} must be a mapping, got {values!r}")
-    _check_keys(section, values, {f.name for f in dataclasses.fields(cls)})
-    return cls(**values)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    _check_keys(section, values, set(fields))
+    typed = {}
+    for key, value in values.items():
+        kind = str(fields[key].type)
+        # YAML 1.1 reads 1.0e5 (no sign in the exponent) as a string
+        if isinstance(value, str) and kind in ("float", "int"):
+            try:
+                value = float(value) if kind == "float" else int(value)
+            except ValueError:
+                raise ConfigError(f"{section}.{key} = {value!r} must be a number") from None
+        if kind == "float" and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        typed[key] = value
+    return cls(**typed)

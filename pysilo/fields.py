@@ -32,6 +32,11 @@ def latest_time(case: Path) -> str:
     return all_times[-1]
 
 
+def complete_field_times(case: Path, fields: tuple[str, ...] = ("U", "p_rgh", "alpha.granular")) -> list[str]:
+    """Time folders holding every one of `fields` (a hard kill can leave one half-written)."""
+    return [t for t in times(case) if all((Path(case) / t / f).is_file() for f in fields)]
+
+
 def read_field(case: Path, name: str, time: str) -> NDArray[np.float64]:
     """The internal field `name` at `time`: shape (cells,) or (cells, 3)."""
     path = Path(case) / time / name

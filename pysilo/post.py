@@ -1,0 +1,213 @@
+"""Post-processing of a silo run (SPEC 6): flow rate, static fraction, contours.
+
+Q comes from a straight-line fit of the granular mass M(t) over a steady
+window found from the data: the discharge rate -dM/dt, smoothed over
+`smoothing` time units, must stay within `tolerance` of the median rate of
+the second half of the run from the window's start to its end. The window
+ends before the silo has lost `max_drained` of its fill (the end of the
+discharge is not steady). Q's uncertainty is the larger of the fit's
+standard error and half the difference between the two halves' rates.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.tri import Triangulation  # noqa: E402
+from numpy.typing import NDArray  # noqa: E402
+
+from . import config as config_module  # noqa: E402
+from .config import RunConfig  # noqa: E402
+from .fields import cell_centres, cell_volumes, complete_field_times, read_field  # noqa: E402
+
+STATIC_SPEED = 1e-3
+"""|u| below which granular material counts as static (SPEC 6), in sqrt(g d)."""
+
+
+class PostError(RuntimeError):
+    pass
+
+
+@dataclass
+class FlowRate:
+    Q: float
+    uncertainty: float
+    window: tuple[float, float]
+    first_half: float
+    second_half: float
+    fit_standard_error: float
+
+    @property
+    def halves_difference(self) -> float:
+        return abs(self.first_half - self.second_half) / max(abs(self.Q), 1e-300)
+
+
+def grain_mass_history(case: Path, rho_granular: float) -> tuple[NDArray, NDArray]:
+    """(t, M(t)) from the grainVolume function object, over all restarts."""
+    files = sorted((Path(case) / "postProcessing" / "grainVolume").rglob("*.dat"))
+    if not files:
+        raise PostError(f"{case}/postProcessing/grainVolume has no table: has the case run?")
+    rows = np.concatenate([np.atleast_2d(np.loadtxt(f, comments="#")) for f in files])
+    rows = rows[np.argsort(rows[:, 0], kind="stable")]
+    # a resumed run repeats the times after its restart: keep the latest
+    _, last = np.unique(rows[::-1, 0], return_index=True)
+    rows = rows[::-1][last]
+    return rows[:, 0], rows[:, 1] * rho_granular
+
+
+def flow_rate(
+    t: NDArray,
+    mass: NDArray,
+    phi_rho_s: float,
+    smoothing: float = 2.0,
+    tolerance: float = 0.1,
+    max_drained: float = 0.6,
+) -> FlowRate:
+    """Q = -(dM/dt)/(phi_max rho_s) over the automatically found steady window."""
+    if len(t) < 10:
+        raise PostError(f"only {len(t)} samples of the grain mass: run longer")
+    drained = (mass[0] - mass) / mass[0]
+    usable = drained <= max_drained
+    t, mass = t[usable], mass[usable]
+    rate = -np.gradient(mass, t) / phi_rho_s
+    dt = np.median(np.diff(t))
+    width = max(1, int(round(smoothing / dt)))
+    smooth = np.convolve(rate, np.ones(width) / width, mode="same")
+    half = t >= 0.5 * (t[0] + t[-1])
+    reference = float(np.median(smooth[half]))
+    if reference <= 0:
+        raise PostError(f"no discharge: the median rate of the second half is {reference:.3g}")
+    off = np.abs(smooth - reference) > tolerance * reference
+    # trust no sample within half a smoothing width of the end
+    off[-width // 2 :] = False
+    start_index = int(np.nonzero(off)[0][-1] + 1) if off.any() else 0
+    window = slice(start_index, len(t))
+    tw, mw = t[window], mass[window]
+    if len(tw) < 10 or tw[-1] - tw[0] < 2 * smoothing:
+        raise PostError(
+            f"no steady window: the rate settles within {tolerance:.0%} only after "
+            f"t = {t[start_index] if start_index < len(t) else t[-1]:.1f}, "
+            f"too close to the end (t = {t[-1]:.1f}); run longer"
+        )
+    (slope, _), cov = np.polyfit(tw, mw, 1, cov=True)
+    q = -slope / phi_rho_s
+    se = float(np.sqrt(cov[0, 0])) / phi_rho_s
+    mid = len(tw) // 2
+    q1 = -np.polyfit(tw[:mid], mw[:mid], 1)[0] / phi_rho_s
+    q2 = -np.polyfit(tw[mid:], mw[mid:], 1)[0] / phi_rho_s
+    return FlowRate(
+        Q=float(q),
+        uncertainty=float(max(se, 0.5 * abs(q1 - q2))),
+        window=(float(tw[0]), float(tw[-1])),
+        first_half=float(q1),
+        second_half=float(q2),
+        fit_standard_error=se,
+    )
+
+
+@dataclass
+class StaticFraction:
+    time: float
+    total: float
+    above_insert: float
+    rest: float
+
+
+def static_fraction(case: Path, config: RunConfig, time: str) -> StaticFraction:
+    """Share of the granular area (alpha >= 0.5) moving slower than STATIC_SPEED."""
+    centres = cell_centres(case)
+    area = cell_volumes(case)
+    alpha = read_field(case, "alpha.granular", time)
+    speed = np.linalg.norm(read_field(case, "U", time), axis=1)
+    grains = alpha >= 0.5
+    static = grains & (speed < STATIC_SPEED)
+    silo = config.scene.silo
+    # SPEC 6's region above the insert, y > 75 and |x - 75| < 37.5 in the
+    # reference silo, generalised: above the insert's top (the silo's
+    # mid-height without one), within a quarter of the width of the axis
+    floor = config.scene.insert.bounds()[3] if config.scene.has_insert else 0.5 * silo.height
+    above = (centres[:, 1] > floor) & (np.abs(centres[:, 0] - silo.axis) < 0.25 * silo.width)
+
+    def share(region: NDArray) -> float:
+        total = area[grains & region].sum()
+        return float(area[static & region].sum() / total) if total > 0 else float("nan")
+
+    everywhere = np.ones_like(grains)
+    return StaticFraction(
+        time=float(time), total=share(everywhere), above_insert=share(above), rest=share(~above)
+    )
+
+
+def contour_plots(case: Path, config: RunConfig, time: str, out_dir: Path) -> list[Path]:
+    """Velocity magnitude and pressure in the grains, insert outlined (PNG)."""
+    centres = cell_centres(case)
+    alpha = read_field(case, "alpha.granular", time)
+    fields = {
+        "velocity": (np.linalg.norm(read_field(case, "U", time), axis=1), "|u| / sqrt(g d)", "viridis"),
+        "pressure": (read_field(case, "p", time), "p / (rho_s g d)", "magma"),
+    }
+    tri = Triangulation(centres[:, 0], centres[:, 1])
+    # drop triangles across the insert (longer than 3 cells) and in the air
+    xy = centres[:, :2][tri.triangles]
+    longest = np.max(np.linalg.norm(xy - np.roll(xy, 1, axis=1), axis=2), axis=1)
+    dx = config.scene.silo.width / config.mesh.cells_across
+    tri.set_mask((longest > 3 * dx) | (alpha[tri.triangles].mean(axis=1) < 0.5))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, (values, label, cmap) in fields.items():
+        fig, ax = plt.subplots(figsize=(5.2, 5))
+        shown = ax.tricontourf(tri, values, levels=40, cmap=cmap)
+        fig.colorbar(shown, ax=ax, label=label)
+        silo = config.scene.silo
+        ax.plot([0, 0, silo.width, silo.width], [silo.height, 0, 0, silo.height], "k-", lw=1)
+        o0, o1 = silo.orifice_span
+        ax.plot([o0, o1], [0, 0], color="white", lw=2)
+        if config.scene.has_insert:
+            outline = config.scene.insert.outline()
+            closed = np.vstack([outline, outline[:1]])
+            ax.fill(closed[:, 0], closed[:, 1], color="lightgrey", zorder=3)
+            ax.plot(closed[:, 0], closed[:, 1], "k-", lw=1, zorder=4)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x / d")
+        ax.set_ylabel("y / d")
+        ax.set_title(f"{config.scene.insert.shape}: {name} at t = {float(time):g}")
+        path = out_dir / f"{name}.png"
+        fig.savefig(path, dpi=110, bbox_inches="tight")
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def post_process(case: Path, cost: dict[str, object] | None = None) -> dict[str, object]:
+    """Q, static fractions and contour PNGs of a run; written to results.json."""
+    case = Path(case)
+    config = config_module.load(case / "pysilo.yaml")
+    params = config.rheology
+    t, mass = grain_mass_history(case, params.rho_bulk)
+    q = flow_rate(t, mass, params.phi_max * params.rho_s)
+    field_times = [ft for ft in complete_field_times(case) if float(ft) > 0]
+    if not field_times:
+        raise PostError(f"{case} has no written time with fields")
+    in_window = [ft for ft in field_times if q.window[0] <= float(ft) <= q.window[1] + 1e-9]
+    when = in_window[-1] if in_window else field_times[-1]
+    static = static_fraction(case, config, when)
+    pictures = contour_plots(case, config, when, case / "pictures")
+    results: dict[str, object] = {
+        "config": config.to_mapping(),
+        "model": "base",
+        "flow_rate": {**asdict(q), "window": list(q.window), "halves_difference": q.halves_difference},
+        "static_fraction": asdict(static),
+        "cells": int(cell_volumes(case).size),
+        "pictures": [str(p.relative_to(case)) for p in pictures],
+    }
+    if cost:
+        results["cost"] = cost
+    (case / "results.json").write_text(json.dumps(results, indent=2))
+    return results

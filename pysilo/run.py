@@ -1,0 +1,250 @@
+"""Launch granularInterFoam on a case: serial or MPI, with progress, a
+divergence watch, and resumable interruption.
+
+On Ctrl-C the solver is asked to write its current time and stop (OpenFOAM's
+stopAtWriteNow signal), so the case is left consistent and `resume=True`
+continues from its latest time. A time folder left incomplete by a hard kill
+is removed before resuming.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from . import foam
+from .fields import complete_field_times, times
+
+#: the signal templates/common/system/controlDict makes "write now and stop"
+WRITE_NOW_SIGNAL = signal.SIGUSR1
+
+
+class RunError(RuntimeError):
+    """The solver failed or diverged; the message names the case and the last good time."""
+
+    def __init__(self, message: str, case: Path, last_good_time: str | None):
+        super().__init__(message)
+        self.case = case
+        self.last_good_time = last_good_time
+
+
+@dataclass
+class RunRecord:
+    case: str
+    ranks: int
+    start_time: float
+    end_time: float
+    reached_time: float
+    steps: int
+    wall_time: float
+    status: str
+    """'completed', 'interrupted' or 'diverged'."""
+
+    def to_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class DivergenceLimits:
+    max_courant: float = 20.0
+    """Courant number beyond which the run is taken as running away."""
+    min_delta_t: float = 1e-7
+    """Time step below which the run is taken as collapsed."""
+
+
+def has_results(case: Path) -> bool:
+    return any(float(t) > 0 for t in times(case))
+
+
+def prepare_resume(case: Path) -> str:
+    """Remove time folders left incomplete; return the time the run continues from."""
+    case = Path(case)
+    for t in times(case):
+        if t != "0" and t not in complete_field_times(case):
+            shutil.rmtree(case / t)
+    good = complete_field_times(case)
+    if not good:
+        raise RunError(f"{case} has no complete time folder to resume from", case, None)
+    return good[-1]
+
+
+def run_case(
+    case: Path,
+    ranks: int = 1,
+    resume: bool = False,
+    progress: bool = True,
+    limits: DivergenceLimits = DivergenceLimits(),
+    stop_after: float | None = None,
+) -> RunRecord:
+    """Run the solver in `case` to its endTime; `stop_after` (wall seconds)
+    interrupts it as Ctrl-C would (for tests and time-boxed runs)."""
+    case = Path(case)
+    if not isinstance(ranks, int) or ranks < 1:
+        raise ValueError(f"ranks = {ranks!r} must be a whole number >= 1")
+    if has_results(case) and not resume:
+        raise FileExistsError(
+            f"case {case} already holds results (times {', '.join(times(case)[1:])}); "
+            "pass resume=True (--resume) to continue or force (--force) to start again"
+        )
+    start = float(prepare_resume(case)) if resume else 0.0
+    end = _end_time(case)
+    env = {**foam.environment().variables(), "PWD": str(case.resolve())}
+    if ranks > 1:
+        _decompose(case, ranks, resume)
+        command = ["mpirun", "-np", str(ranks), "granularInterFoam", "-parallel"]
+    else:
+        command = ["granularInterFoam"]
+
+    log_path = case / "log.solver"
+    mode = "a" if resume and log_path.exists() else "w"
+    started = time.perf_counter()
+    steps, reached, status, failure = 0, start, "completed", None
+    with open(log_path, mode) as log:
+        proc = subprocess.Popen(
+            command, cwd=case, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+            text=True, bufsize=1, start_new_session=True,
+        )
+        bar = _Progress(start, end, enabled=progress)
+        try:
+            assert proc.stdout is not None
+            for line in proc.stdout:
+                log.write(line)
+                if line.startswith("Time = "):
+                    reached = float(line.split()[2])
+                    steps += 1
+                    bar.update(reached)
+                failure = failure or _diagnose(line, limits)
+                if failure:
+                    _signal(proc, signal.SIGKILL)
+                    status = "diverged"
+                    break
+                if stop_after is not None and time.perf_counter() - started > stop_after:
+                    raise KeyboardInterrupt
+        except KeyboardInterrupt:
+            status = "interrupted"
+            _signal(proc, WRITE_NOW_SIGNAL)
+            try:
+                for line in proc.stdout:  # let it write and stop
+                    log.write(line)
+                proc.wait(timeout=120)
+            except subprocess.TimeoutExpired:
+                _signal(proc, signal.SIGKILL)
+        finally:
+            proc.wait()
+            bar.close()
+    wall = time.perf_counter() - started
+
+    if ranks > 1:
+        foam.run(["reconstructPar", "-newTimes"], case, log_name="reconstructPar")
+    last_good = complete_field_times(case)[-1] if complete_field_times(case) else None
+    if status == "diverged":
+        raise RunError(
+            f"{case}: the solver diverged at t = {reached:g} ({failure}); "
+            f"last good time {last_good}; see {log_path}",
+            case, last_good,
+        )
+    if status == "completed" and proc.returncode != 0:
+        tail = "\n".join(log_path.read_text(errors="replace").splitlines()[-15:])
+        raise RunError(
+            f"{case}: granularInterFoam failed (exit {proc.returncode}) at t = {reached:g}; "
+            f"last good time {last_good}:\n{tail}",
+            case, last_good,
+        )
+    return RunRecord(
+        case=str(case), ranks=ranks, start_time=start, end_time=end, reached_time=reached,
+        steps=steps, wall_time=wall, status=status,
+    )
+
+
+_COURANT = re.compile(r"^Courant Number mean: \S+ max: (\S+)")
+_DELTA_T = re.compile(r"^deltaT = (\S+)")
+
+
+def _diagnose(line: str, limits: DivergenceLimits) -> str | None:
+    """A reason to stop, if this log line shows divergence."""
+    lowered = line.lower()
+    if ("nan" in lowered.split() or " nan," in lowered or "-nan" in lowered) and (
+        "residual" in lowered or "courant" in lowered or "max(" in lowered
+    ):
+        return f"NaN in the log: {line.strip()}"
+    match = _COURANT.match(line)
+    if match:
+        value = float(match.group(1))
+        if not math.isfinite(value) or value > limits.max_courant:
+            return f"runaway Courant number {value:g} (limit {limits.max_courant:g})"
+    match = _DELTA_T.match(line)
+    if match and float(match.group(1)) < limits.min_delta_t:
+        return f"time step collapsed to {match.group(1)} (limit {limits.min_delta_t:g})"
+    if "FOAM FATAL" in line:
+        return f"OpenFOAM fatal error: {line.strip()}"
+    if "sigFpe::sigHandler" in line or "Floating point exception (core dumped)" in line:
+        return "floating point exception"
+    return None
+
+
+def _signal(proc: subprocess.Popen, sig: int) -> None:
+    try:
+        import os
+
+        os.killpg(proc.pid, sig)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
+def _end_time(case: Path) -> float:
+    text = (Path(case) / "system" / "controlDict").read_text()
+    return float(re.search(r"^endTime\s+([^;]+);", text, re.M).group(1))
+
+
+def _decompose(case: Path, ranks: int, resume: bool) -> None:
+    (Path(case) / "system" / "decomposeParDict").write_text(
+        "FoamFile { version 2.0; format ascii; class dictionary; object decomposeParDict; }\n"
+        f"numberOfSubdomains {ranks};\nmethod hierarchical;\n"
+        f"coeffs {{ n ({ranks} 1 1); order xyz; }}\n"
+    )
+    processors = list(Path(case).glob("processor*"))
+    if resume and len(processors) == ranks:
+        return
+    for folder in processors:
+        shutil.rmtree(folder)
+    args = ["decomposePar", "-force"] + (["-latestTime"] if resume else [])
+    foam.run(args, case, log_name="decomposePar")
+
+
+class _Progress:
+    """A one-line progress bar on stderr: simulated time, wall time, ETA."""
+
+    def __init__(self, start: float, end: float, enabled: bool):
+        self.start, self.end = start, end
+        self.enabled = enabled and sys.stderr.isatty()
+        self.began = time.perf_counter()
+        self.last_draw = 0.0
+
+    def update(self, t: float) -> None:
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if now - self.last_draw < 0.5:
+            return
+        self.last_draw = now
+        done = (t - self.start) / max(self.end - self.start, 1e-300)
+        elapsed = now - self.began
+        eta = elapsed * (1 - done) / done if done > 0 else float("nan")
+        width = 30
+        filled = int(width * min(done, 1.0))
+        sys.stderr.write(
+            f"\r[{'#' * filled}{'.' * (width - filled)}] t = {t:.2f}/{self.end:g}  "
+            f"wall {elapsed:.0f} s  ETA {eta:.0f} s "
+        )
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")

@@ -1,0 +1,54 @@
+"""Run configurations from files: typed, validated once, round-tripped."""
+
+import pytest
+
+from pysilo import config
+from pysilo.config import ConfigError
+
+
+def test_defaults_are_the_reference_case():
+    c = config.from_mapping({})
+    assert c.scene.insert.shape == "diamond"
+    assert c.scene.silo.width == 150.0 and c.scene.silo.orifice == 9.375
+    assert c.mesh.cells_across == 128
+    assert c.rheology.eta_max == 1800.0
+
+
+def test_yaml_and_toml_files_round_trip(tmp_path):
+    yaml_file = tmp_path / "run.yaml"
+    yaml_file.write_text(
+        "insert: {shape: circle, gap: 20}\nmesh: {cells_across: 256}\nrheology: {eta_max: 1.0e5}\n"
+    )
+    c = config.load(yaml_file)
+    assert c.scene.insert.bounds()[2] == pytest.approx(20.0)
+    assert c.rheology.eta_max == 1e5
+    toml_file = tmp_path / "run.toml"
+    toml_file.write_text('[insert]\nshape = "square"\n[run]\nend_time = 30\n')
+    assert config.load(toml_file).end_time == 30
+    saved = config.save(c, tmp_path / "saved.yaml")
+    assert config.load(saved) == c
+
+
+@pytest.mark.parametrize(
+    "data, message",
+    [
+        ({"insrt": {}}, "unknown section"),
+        ({"insert": {"shap": "square"}}, "insert.shap"),
+        ({"insert": {"shape": "star"}}, "insert.shape = 'star' is unknown"),
+        ({"mesh": {"cells_across": 64}}, "4.00 cells across the orifice"),
+        ({"mesh": {"cells_across": 130}}, "orifice .* cells wide"),
+        ({"run": {"end_time": -1}}, "run.end_time = -1"),
+        ({"rheology": {"eta_max": 0}}, "rheology.eta_max = 0"),
+        ({"insert": {"shape": "diamond", "top": None, "gap": 0}}, "overlaps the orifice"),
+        ({"rheology": {"mu_s": "lots"}}, "rheology.mu_s = 'lots' must be a number"),
+        ({"insert": {"shape": "diamond", "top": None, "gap": 0.8}}, "less than one cell"),
+    ],
+)
+def test_bad_configurations_are_named(data, message):
+    with pytest.raises(ConfigError, match=message):
+        config.from_mapping(data)
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(ConfigError, match="does not exist"):
+        config.load(tmp_path / "nope.yaml")

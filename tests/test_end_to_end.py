@@ -1,0 +1,61 @@
+"""Mesh, run and post-process real (coarse) silo cases, and resume one.
+
+A narrow silo (46.875 d wide, the reference orifice on 8 cells, fill 50 d)
+keeps each run to seconds; its physics is the reference silo's.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from pysilo import case, config, post, run
+
+SMALL = {
+    "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+    "mesh": {"cells_across": 40},
+    "run": {"end_time": 30.0},
+}
+
+
+def small(shape: str) -> config.RunConfig:
+    return config.from_mapping({**SMALL, "insert": {"shape": shape, "top": 35.0}})
+
+
+@pytest.mark.parametrize("shape", ["diamond", "triangle_up"])
+def test_two_shapes_end_to_end(tmp_path, foam_env, shape):
+    folder = case.write_case(small(shape), tmp_path / shape)
+    record = run.run_case(folder, progress=False)
+    assert record.status == "completed" and record.reached_time == pytest.approx(30.0)
+    results = post.post_process(folder, cost=record.to_dict())
+    q = results["flow_rate"]
+    assert q["Q"] > 0
+    assert q["halves_difference"] < 0.05  # steady over the fit window
+    assert q["window"][1] - q["window"][0] > 5.0
+    s = results["static_fraction"]
+    for key in ("total", "above_insert", "rest"):
+        assert 0.0 <= s[key] <= 1.0
+    for picture in results["pictures"]:
+        assert (folder / picture).stat().st_size > 10_000
+    saved = json.loads((folder / "results.json").read_text())
+    assert saved["flow_rate"]["Q"] == pytest.approx(q["Q"])
+    assert saved["config"]["insert"]["shape"] == shape
+    print(f"{shape}: Q = {q['Q']:.3f} +- {q['uncertainty']:.3f}, static {s['total']:.3f}")
+
+
+def test_interrupted_run_resumes(tmp_path, foam_env):
+    folder = case.write_case(small("diamond"), tmp_path / "resumed")
+    first = run.run_case(folder, progress=False, stop_after=4.0)
+    assert first.status == "interrupted"
+    assert 0 < first.reached_time < 30.0
+    with pytest.raises(FileExistsError, match="--resume"):
+        run.run_case(folder, progress=False)
+    second = run.run_case(folder, progress=False, resume=True)
+    assert second.status == "completed"
+    assert second.start_time == pytest.approx(first.reached_time, abs=0.05)
+    t, mass = post.grain_mass_history(folder, 0.6)
+    assert t[-1] == pytest.approx(30.0)
+    assert np.all(np.diff(t) > 0)  # no duplicated or lost samples
+    assert np.max(np.diff(t)) < 0.1
+    # the mass is continuous across the restart
+    assert np.max(np.abs(np.diff(mass))) < 0.05 * np.mean(np.abs(np.diff(mass))) + 1.0

@@ -1,0 +1,102 @@
+"""Shapes, exact areas and the validation of silos and inserts (SPEC 2)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from pysilo.geometry import GeometryError, Insert, Scene, Silo, cell_size, _signed_area
+
+W = 9.375
+
+
+@pytest.mark.parametrize(
+    "shape, area",
+    [
+        ("diamond", W * W / 2),
+        ("square", W * W),
+        ("circle", math.pi * W * W / 4),
+        ("triangle_up", 2 * W * W / 2),
+        ("triangle_down", 2 * W * W / 2),
+    ],
+)
+def test_default_sizes_and_exact_areas(shape, area):
+    insert = Insert(shape=shape)
+    assert insert.exact_area() == pytest.approx(area, rel=1e-14)
+    outline = insert.outline()
+    # the outline is counter-clockwise and encloses the exact area
+    assert _signed_area(outline) == pytest.approx(area, rel=3e-5 if shape == "circle" else 1e-14)
+    # SPEC 2 placement: centred on x = 75, top at y = 75
+    x0, x1, y0, y1 = insert.bounds()
+    assert (0.5 * (x0 + x1), y1) == pytest.approx((75.0, 75.0))
+    assert outline[:, 1].max() == pytest.approx(75.0)
+
+
+def test_triangle_orientation():
+    up = Insert(shape="triangle_up").outline()
+    down = Insert(shape="triangle_down").outline()
+    assert up[np.argmax(up[:, 1]), 0] == pytest.approx(75.0)  # apex up, on the axis
+    assert down[np.argmin(down[:, 1]), 0] == pytest.approx(75.0)  # apex down
+
+
+def test_gap_places_the_lowest_point():
+    insert = Insert(shape="diamond", width=20.0, height=20.0, top=None, gap=12.0)
+    assert insert.bounds()[2] == pytest.approx(12.0)
+    assert insert.bounds()[3] == pytest.approx(32.0)
+
+
+def test_polygon_from_vertices_any_orientation():
+    clockwise = ((0, 0), (0, 4), (3, 4), (3, 0))
+    insert = Insert(shape="polygon", vertices=clockwise, top=80.0)
+    assert insert.exact_area() == pytest.approx(12.0)
+    assert _signed_area(insert.outline()) == pytest.approx(12.0)
+    assert insert.size() == (3.0, 4.0)
+    Scene(insert=insert).validate()
+
+
+@pytest.mark.parametrize(
+    "insert, message",
+    [
+        (Insert(shape="hexagon"), "insert.shape = 'hexagon' is unknown"),
+        (Insert(shape="square", width=-2.0), "insert.width = -2.0 must be a positive number"),
+        (Insert(shape="square", width=0.0), "insert.width = 0.0 must be a positive number"),
+        (Insert(shape="square", x=3.0), "overlaps a side wall"),
+        (Insert(shape="square", x=148.0), "overlaps a side wall"),
+        (Insert(shape="square", top=5.0), "overlaps the orifice"),
+        (Insert(shape="square", x=30.0, top=5.0), "overlaps the base"),
+        (Insert(shape="square", top=140.0), "sits above the fill"),
+        (Insert(shape="square", top=None, gap=None), "exactly one of insert.top and insert.gap"),
+        (Insert(shape="polygon"), "needs insert.vertices"),
+        (Insert(shape="polygon", vertices=((0, 0), (1, 1))), "at least 3"),
+        (
+            Insert(shape="polygon", vertices=((0, 0), (6, 0), (6, 4), (3, -2), (0, 4))),
+            "cross; the outline must not intersect itself",
+        ),
+        (Insert(shape="square", vertices=((0, 0), (1, 0), (0, 1))), "only for shape 'polygon'"),
+    ],
+)
+def test_bad_inserts_are_named(insert, message):
+    with pytest.raises(GeometryError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        Scene(insert=insert).validate()
+
+
+@pytest.mark.parametrize(
+    "silo, message",
+    [
+        (Silo(width=0.0), "silo.width = 0.0 must be a positive number"),
+        (Silo(orifice=-1.0), "silo.orifice = -1.0"),
+        (Silo(fill_height=160.0), "silo.fill_height = 160.0 must be below silo.height"),
+        (Silo(orifice=200.0), "must be less than silo.width"),
+    ],
+)
+def test_bad_silos_are_named(silo, message):
+    with pytest.raises(GeometryError, match=message):
+        Scene(silo=silo, insert=Insert(shape="none")).validate()
+
+
+def test_resolution_needs_eight_cells_across_the_orifice():
+    assert cell_size(Silo(), 128) == pytest.approx(150 / 128)
+    with pytest.raises(GeometryError, match="resolution = 64 cells across puts 4.00 cells"):
+        cell_size(Silo(), 64)
+    with pytest.raises(GeometryError, match="positive whole number"):
+        cell_size(Silo(), 0)

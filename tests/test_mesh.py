@@ -1,0 +1,50 @@
+"""Silo meshes: checkMesh passes, each insert's area within 1%, orifice exact."""
+
+import numpy as np
+from matplotlib.path import Path
+import pytest
+
+from pysilo import case, config
+from pysilo.fields import cell_centres
+
+
+@pytest.mark.parametrize("shape", ["none", "diamond", "square", "circle", "triangle_up", "triangle_down"])
+def test_mesh_of_each_shape(tmp_path, foam_env, shape):
+    c = config.from_mapping({"insert": {"shape": shape}, "mesh": {"cells_across": 128}})
+    folder = case.write_case(c, tmp_path / shape)
+    quality = case.mesh_quality(c, folder)
+    assert quality.ok
+    assert quality.insert_area_error < 0.01
+    centres = cell_centres(folder)
+    assert np.ptp(centres[:, 2]) < 1e-9  # one cell thick: a 2D mesh
+    if shape != "none":
+        # the insert is a hole: no cell centre in its core (the outline
+        # shrunk to 70% about its centroid), and cells all around it
+        outline = c.scene.insert.outline()
+        centroid = outline.mean(axis=0)
+        core = Path(centroid + 0.7 * (outline - centroid))
+        assert not core.contains_points(centres[:, :2]).any()
+        ring = Path(centroid + 1.3 * (outline - centroid))
+        assert ring.contains_points(centres[:, :2]).sum() > 10
+
+
+def test_polygon_insert(tmp_path, foam_env):
+    # an L-shaped (non-convex) insert
+    vertices = [[0, 0], [12, 0], [12, 4], [4, 4], [4, 10], [0, 10]]
+    c = config.from_mapping({"insert": {"shape": "polygon", "vertices": vertices, "top": 90}})
+    folder = case.write_case(c, tmp_path / "L")
+    quality = case.mesh_quality(c, folder)
+    assert quality.ok
+    assert quality.insert_area == pytest.approx(12 * 4 + 4 * 6, rel=0.01)
+
+
+def test_existing_case_is_kept_without_force(tmp_path, foam_env):
+    c = config.from_mapping({"insert": {"shape": "none"}})
+    folder = case.write_case(c, tmp_path / "c")
+    marker = folder / "marker"
+    marker.write_text("results")
+    with pytest.raises(FileExistsError, match="--force"):
+        case.write_case(c, folder)
+    assert marker.exists()
+    case.write_case(c, folder, force=True)
+    assert not marker.exists()
