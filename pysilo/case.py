@@ -10,7 +10,7 @@ from . import foam
 from .config import RunConfig
 from .mesh import MeshQuality, check, mesh_values, write_insert_surface
 from .templating import render_case
-from .validation import transport_values
+from .numerics import transport_values
 
 CONFIG_NAME = "pysilo.yaml"
 
@@ -38,12 +38,8 @@ def case_values(config: RunConfig) -> dict[str, object]:
     }
 
 
-def write_case(config: RunConfig, case: Path, force: bool = False) -> Path:
-    """Render, mesh and initialise `case`; the config is saved beside it.
-
-    An existing case folder is an error unless `force`, which replaces it.
-    """
-    config.validate()
+def fresh_folder(case: Path, force: bool) -> Path:
+    """`case`, emptied if `force`; an error if it already holds something."""
     case = Path(case)
     if case.exists() and any(case.iterdir()):
         if not force:
@@ -52,6 +48,16 @@ def write_case(config: RunConfig, case: Path, force: bool = False) -> Path:
                 "or --resume to continue it"
             )
         shutil.rmtree(case)
+    return case
+
+
+def write_case(config: RunConfig, case: Path, force: bool = False) -> Path:
+    """Render, mesh and initialise `case`; the config is saved beside it.
+
+    An existing case folder is an error unless `force`, which replaces it.
+    """
+    config.validate()
+    case = fresh_folder(case, force)
     values = case_values(config)
     layers = ["common", "silo"] + (["silo_insert"] if config.scene.has_insert else [])
     render_case(layers, case, values)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
 import time
 from pathlib import Path
@@ -17,17 +16,6 @@ from .config import ConfigError
 from .foam import FoamError
 
 
-def _fresh_case(path: Path, force: bool) -> Path:
-    if path.exists() and any(path.iterdir()):
-        if not force:
-            raise SystemExit(
-                f"pysilo: error: case folder {path} already holds a case; "
-                "pass --force to replace it"
-            )
-        shutil.rmtree(path)
-    return path
-
-
 def _positive(kind: type, name: str):
     def parse(text: str):
         value = kind(text)
@@ -39,7 +27,7 @@ def _positive(kind: type, name: str):
 
 
 def _incline(args: argparse.Namespace) -> int:
-    case = _fresh_case(Path(args.case), args.force)
+    case = case_module.fresh_folder(Path(args.case), args.force)
     start = time.perf_counter()
     result = validation.incline(case, args.tan_theta, cells_in_layer=args.cells)
     wall = time.perf_counter() - start
@@ -52,7 +40,7 @@ def _incline(args: argparse.Namespace) -> int:
 
 
 def _silo_box(args: argparse.Namespace) -> int:
-    case = _fresh_case(Path(args.case), args.force)
+    case = case_module.fresh_folder(Path(args.case), args.force)
     start = time.perf_counter()
     result = validation.silo_box(case, cells_across=args.cells, end_time=args.end_time)
     wall = time.perf_counter() - start

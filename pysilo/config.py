@@ -7,7 +7,7 @@ File form (YAML or TOML), every key optional:
     mesh:     {cells_across: 128, refinement: 1}
     rheology: {mu_s: 0.62, dmu: 0.48, I_0: 0.6, eta_max: 1800, phi_max: 0.6, ...}
     numerics: {momentum_predictor: false, max_co: 0.5, max_delta_t: 0.02, ...}
-    run:      {end_time: 60, eta_air: 0.001}
+    run:      {end_time: 80, eta_air: 0.001, model: base}
 """
 
 from __future__ import annotations
@@ -24,11 +24,16 @@ import yaml
 from .geometry import GeometryError, Insert, Scene, Silo
 from .mesh import MeshSettings
 from .rheology import MuIParameters
-from .validation import ETA_AIR, Numerics
+from .numerics import ETA_AIR, Numerics
 
 #: The default numerics of silo runs: stock interFoam's stable settings with
 #: mu(I) (../shared/notes/expected-behaviour.md); the coupling issue revisits them.
 SILO_NUMERICS = Numerics(momentum_predictor=False, max_co=0.5, max_alpha_co=0.5, max_delta_t=0.02)
+
+
+#: Rheology models a run can use; the extensions (dilatancy, nonlocal, both)
+#: join when the solver has them.
+MODELS = ("base",)
 
 
 class ConfigError(ValueError):
@@ -41,8 +46,9 @@ class RunConfig:
     mesh: MeshSettings = field(default_factory=MeshSettings)
     rheology: MuIParameters = field(default_factory=MuIParameters)
     numerics: Numerics = SILO_NUMERICS
-    end_time: float = 60.0
+    end_time: float = 80.0
     eta_air: float = ETA_AIR
+    model: str = "base"
 
     def validate(self) -> "RunConfig":
         try:
@@ -53,6 +59,10 @@ class RunConfig:
             mesh_values(self.scene, self.mesh)
         except GeometryError as exc:
             raise ConfigError(str(exc)) from exc
+        if self.model not in MODELS:
+            raise ConfigError(
+                f"run.model = {self.model!r} is unknown; allowed: {', '.join(MODELS)}"
+            )
         for name in ("end_time", "eta_air"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or value <= 0:
@@ -79,7 +89,7 @@ class RunConfig:
             "mesh": dataclasses.asdict(self.mesh),
             "rheology": dataclasses.asdict(self.rheology),
             "numerics": dataclasses.asdict(self.numerics),
-            "run": {"end_time": self.end_time, "eta_air": self.eta_air},
+            "run": {"end_time": self.end_time, "eta_air": self.eta_air, "model": self.model},
         }
 
 
@@ -99,7 +109,7 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
     if insert_data.get("vertices") is not None:
         insert_data["vertices"] = tuple(tuple(float(c) for c in v) for v in insert_data["vertices"])
     run = dict(data.get("run", {}))
-    _check_keys("run", run, {"end_time", "eta_air"})
+    _check_keys("run", run, {"end_time", "eta_air", "model"})
     config = RunConfig(
         scene=Scene(
             silo=silo,
@@ -110,6 +120,7 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
         numerics=_build("numerics", Numerics, {**dataclasses.asdict(SILO_NUMERICS), **data.get("numerics", {})}),
         end_time=run.get("end_time", RunConfig.end_time),
         eta_air=run.get("eta_air", RunConfig.eta_air),
+        model=run.get("model", RunConfig.model),
     )
     return config.validate()
 

@@ -201,7 +201,8 @@ def post_process(case: Path, cost: dict[str, object] | None = None) -> dict[str,
     pictures = contour_plots(case, config, when, case / "pictures")
     results: dict[str, object] = {
         "config": config.to_mapping(),
-        "model": "base",
+        "model": config.model,
+        "rheology": asdict(params),
         "flow_rate": {**asdict(q), "window": list(q.window), "halves_difference": q.halves_difference},
         "static_fraction": asdict(static),
         "cells": int(cell_volumes(case).size),

@@ -7,7 +7,6 @@ returns plain data (arrays and numbers) for the tests and benchmarks.
 from __future__ import annotations
 
 import math
-import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,68 +15,9 @@ from numpy.typing import NDArray
 
 from . import foam, rheology
 from .fields import cell_centres, latest_time, read_field, write_internal_field
+from .numerics import ETA_AIR, Numerics, transport_values
 from .rheology import MuIParameters
 from .templating import render_case
-
-#: Air's dynamic viscosity in rho_s d sqrt(g d). SPEC leaves it open; real air
-#: is about 7e-5 for 1 mm grains of 2500 kg/m^3. 1e-3 is kept for a milder
-#: contrast with the grains' eta (up to 1800); it is 6 orders below that.
-ETA_AIR = 1e-3
-
-
-@dataclass(frozen=True)
-class Numerics:
-    """PIMPLE and time-step settings of a run."""
-
-    momentum_predictor: bool = True
-    n_outer_correctors: int = 1
-    n_correctors: int = 3
-    max_co: float = 0.5
-    max_alpha_co: float = 0.5
-    max_delta_t: float = 0.05
-    delta_t: float = 1e-3
-    adjust_time_step: bool = True
-
-    def values(self) -> dict[str, object]:
-        return {
-            "momentum_predictor": "yes" if self.momentum_predictor else "no",
-            "n_outer_correctors": self.n_outer_correctors,
-            "n_correctors": self.n_correctors,
-            "max_co": self.max_co,
-            "max_alpha_co": self.max_alpha_co,
-            "max_delta_t": self.max_delta_t,
-            "delta_t": self.delta_t,
-            "adjust_time_step": "yes" if self.adjust_time_step else "no",
-        }
-
-
-def transport_values(
-    params: MuIParameters,
-    eta_air: float = ETA_AIR,
-    granular_model: str = "muI",
-    nu_granular: float | None = None,
-) -> dict[str, object]:
-    """Template values of constant/transportProperties."""
-    values: dict[str, object] = {
-        "granular_model": granular_model,
-        "mu_s": params.mu_s,
-        "dmu": params.dmu,
-        "I_0": params.I_0,
-        "d": params.d,
-        "rho_s": params.rho_s,
-        "eta_max": params.eta_max,
-        "eta_min": params.eta_min,
-        "gamma_dot_min": params.gamma_dot_min,
-        "rho_granular": params.rho_bulk,
-        "rho_air": params.rho_air,
-        "nu_air": eta_air / params.rho_air,
-    }
-    if granular_model != "muI":
-        if nu_granular is None:
-            raise ValueError("nu_granular is needed when granular_model is not muI")
-        values["nu_granular"] = nu_granular
-    return values
-
 
 def prepare(case: Path) -> None:
     """Mesh and initial fields: the case's own Allrun.pre."""
@@ -346,45 +286,20 @@ def silo_box(
     numerics: Numerics = Numerics(momentum_predictor=False, max_co=0.5, max_delta_t=0.02),
     solver: str = "granularInterFoam",
 ) -> SiloBoxResult:
-    """A flat-bottomed silo without insert discharging through its orifice.
+    """A flat-bottomed silo without insert discharging through its orifice."""
+    from . import case as case_module
+    from .config import RunConfig
+    from .geometry import Insert, Scene, Silo
+    from .mesh import MeshSettings
 
-    A hand-written blockMesh case (three block columns); the case generator
-    of the pysilo package supersedes it for silos with inserts.
-    """
-    dx = width / cells_across
-    n_orifice = round(orifice / dx)
-    n_side = (cells_across - n_orifice) // 2
-    if abs(n_orifice * dx - orifice) > 1e-9 * orifice or 2 * n_side + n_orifice != cells_across:
-        raise ValueError(
-            f"cells_across={cells_across} does not put the orifice ({orifice}) on whole "
-            f"cells centred in the width {width}"
-        )
-    n_y = round(height / dx)
-    rho_g = params.rho_bulk
-    values = {
-        **transport_values(params),
-        **numerics.values(),
-        "solver": solver,
-        "libs": [],
-        "width": width,
-        "height": n_y * dx,
-        "x1": n_side * dx,
-        "x2": (n_side + n_orifice) * dx,
-        "n_side": n_side,
-        "n_orifice": n_orifice,
-        "n_y": n_y,
-        "thickness": 1.0,
-        "insert": False,
-        "fill_height": fill_height,
-        "fill_p_rgh": (params.rho_air - rho_g) * (n_y * dx - fill_height),
-        "gravity": (0.0, -1.0),
-        "h_ref": n_y * dx,
-        "end_time": end_time,
-        "write_interval": end_time / 3,
-        "functions": '#include "siloFunctions"',
-    }
-    render_case(["common", "silo"], case, values)
-    prepare(case)
+    config = RunConfig(
+        scene=Scene(Silo(width, height, fill_height, orifice), Insert(shape="none")),
+        mesh=MeshSettings(cells_across=cells_across),
+        rheology=params,
+        numerics=numerics,
+        end_time=end_time,
+    )
+    case_module.write_case(config, case)
     solve(case, solver)
 
     volume = _function_object_table(case, "grainVolume")
@@ -396,8 +311,8 @@ def silo_box(
     )
     return SiloBoxResult(
         time=volume[:, 0],
-        grain_mass=volume[:, 1] * rho_g,
-        outflow=np.interp(volume[:, 0], flow[:, 0], flow[:, 1]) * rho_g,
+        grain_mass=volume[:, 1] * params.rho_bulk,
+        outflow=np.interp(volume[:, 0], flow[:, 0], flow[:, 1]) * params.rho_bulk,
         alpha_min=float(alpha.min()),
         alpha_max=float(alpha.max()),
         finite=finite,

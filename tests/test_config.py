@@ -38,6 +38,7 @@ def test_yaml_and_toml_files_round_trip(tmp_path):
         ({"mesh": {"cells_across": 64}}, "4.00 cells across the orifice"),
         ({"mesh": {"cells_across": 130}}, "orifice .* cells wide"),
         ({"run": {"end_time": -1}}, "run.end_time = -1"),
+        ({"run": {"model": "magic"}}, "run.model = 'magic' is unknown; allowed: base"),
         ({"rheology": {"eta_max": 0}}, "rheology.eta_max = 0"),
         ({"insert": {"shape": "diamond", "top": None, "gap": 0}}, "overlaps the orifice"),
         ({"rheology": {"mu_s": "lots"}}, "rheology.mu_s = 'lots' must be a number"),

@@ -1,0 +1,67 @@
+"""Numerical and material settings shared by every case: PIMPLE and time
+step, and the values of constant/transportProperties."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .rheology import MuIParameters
+
+#: Air's dynamic viscosity in rho_s d sqrt(g d). SPEC leaves it open; real air
+#: is about 7e-5 for 1 mm grains of 2500 kg/m^3. 1e-3 is kept for a milder
+#: contrast with the grains' eta (up to 1800); it is 6 orders below that.
+ETA_AIR = 1e-3
+
+
+@dataclass(frozen=True)
+class Numerics:
+    """PIMPLE and time-step settings of a run."""
+
+    momentum_predictor: bool = True
+    n_outer_correctors: int = 1
+    n_correctors: int = 3
+    max_co: float = 0.5
+    max_alpha_co: float = 0.5
+    max_delta_t: float = 0.05
+    delta_t: float = 1e-3
+    adjust_time_step: bool = True
+
+    def values(self) -> dict[str, object]:
+        return {
+            "momentum_predictor": "yes" if self.momentum_predictor else "no",
+            "n_outer_correctors": self.n_outer_correctors,
+            "n_correctors": self.n_correctors,
+            "max_co": self.max_co,
+            "max_alpha_co": self.max_alpha_co,
+            "max_delta_t": self.max_delta_t,
+            "delta_t": self.delta_t,
+            "adjust_time_step": "yes" if self.adjust_time_step else "no",
+        }
+
+
+def transport_values(
+    params: MuIParameters,
+    eta_air: float = ETA_AIR,
+    granular_model: str = "muI",
+    nu_granular: float | None = None,
+) -> dict[str, object]:
+    """Template values of constant/transportProperties."""
+    values: dict[str, object] = {
+        "granular_model": granular_model,
+        "mu_s": params.mu_s,
+        "dmu": params.dmu,
+        "I_0": params.I_0,
+        "d": params.d,
+        "rho_s": params.rho_s,
+        "eta_max": params.eta_max,
+        "eta_min": params.eta_min,
+        "gamma_dot_min": params.gamma_dot_min,
+        "rho_granular": params.rho_bulk,
+        "rho_air": params.rho_air,
+        "nu_air": eta_air / params.rho_air,
+    }
+    if granular_model != "muI":
+        if nu_granular is None:
+            raise ValueError("nu_granular is needed when granular_model is not muI")
+        values["nu_granular"] = nu_granular
+    return values
