@@ -39,23 +39,6 @@ def _incline(args: argparse.Namespace) -> int:
     return 0
 
 
-def _silo_box(args: argparse.Namespace) -> int:
-    case = case_module.fresh_folder(Path(args.case), args.force)
-    start = time.perf_counter()
-    result = validation.silo_box(case, cells_across=args.cells, end_time=args.end_time)
-    wall = time.perf_counter() - start
-    window = result.time >= 0.5 * result.time[-1]
-    q = result.flow_rate(start=0.5 * result.time[-1])
-    print(
-        f"silo without insert, {args.cells} cells across, to t={args.end_time}: "
-        f"Q = {q:.3f} (area per unit time, fit over t in "
-        f"[{result.time[window][0]:.1f}, {result.time[-1]:.1f}]), "
-        f"grain mass {result.grain_mass[0]:.1f} -> {result.grain_mass[-1]:.1f}, "
-        f"alpha in [{result.alpha_min:.2e}, {result.alpha_max:.6f}], wall time {wall:.1f} s"
-    )
-    return 0
-
-
 def _config(args: argparse.Namespace) -> config_module.RunConfig:
     """The configuration file (if any) with the command line's overrides."""
     data: dict = {}
@@ -167,16 +150,6 @@ def build_parser() -> argparse.ArgumentParser:
     incline.add_argument("--force", action="store_true", help="replace an existing case")
     incline.set_defaults(run=_incline)
 
-    silo = commands.add_parser("silo-box", help="the reference silo without insert (blockMesh)")
-    silo.add_argument(
-        "--cells", type=_positive(int, "--cells"), default=128, help="cells across the silo"
-    )
-    silo.add_argument(
-        "--end-time", type=_positive(float, "--end-time"), default=40.0, help="end time"
-    )
-    silo.add_argument("--case", default="runs/silo-box", help="case folder")
-    silo.add_argument("--force", action="store_true", help="replace an existing case")
-    silo.set_defaults(run=_silo_box)
     return parser
 
 

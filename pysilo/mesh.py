@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from foamlib import FoamFile
 from numpy.typing import NDArray
 
 from . import foam
@@ -132,10 +133,8 @@ def check(case: Path, scene: Scene) -> MeshQuality:
     cells = int(re.search(r"^\s*cells:\s+(\d+)", text, re.M).group(1))
     non_ortho = re.search(r"Mesh non-orthogonality Max:\s*([0-9.eE+-]+)", text)
     volumes = cell_volumes(case)
-    thickness = _thickness(case)
-    silo = scene.silo
-    meshed_height = float(_block_height(case))
-    hole = silo.width * meshed_height - volumes.sum() / thickness
+    width, height, thickness = _extent(case)
+    hole = width * height - volumes.sum() / thickness
     exact = scene.insert.exact_area()
     error = abs(hole - exact) / exact if exact > 0 else abs(hole)
     return MeshQuality(
@@ -147,18 +146,10 @@ def check(case: Path, scene: Scene) -> MeshQuality:
     )
 
 
-def _thickness(case: Path) -> float:
-    from foamlib import FoamFile
-
-    points = np.asarray(FoamFile(Path(case) / "constant" / "polyMesh" / "points")[None], dtype=float)
-    return float(np.ptp(points[:, 2]))
-
-
-def _block_height(case: Path) -> float:
-    from foamlib import FoamFile
-
-    points = np.asarray(FoamFile(Path(case) / "constant" / "polyMesh" / "points")[None], dtype=float)
-    return float(np.ptp(points[:, 1]))
+def _extent(case: Path) -> NDArray[np.float64]:
+    """The mesh's extent in x, y and z."""
+    points = FoamFile(Path(case) / "constant" / "polyMesh" / "points")[None]
+    return np.ptp(np.asarray(points, dtype=float), axis=0)
 
 
 def _triangulate(outline: NDArray[np.float64]) -> list[tuple[int, int, int]]:

@@ -10,6 +10,7 @@ is removed before resuming.
 from __future__ import annotations
 
 import math
+import os
 import re
 import shutil
 import signal
@@ -191,8 +192,6 @@ def _diagnose(line: str, limits: DivergenceLimits) -> str | None:
 
 def _signal(proc: subprocess.Popen, sig: int) -> None:
     try:
-        import os
-
         os.killpg(proc.pid, sig)
     except (ProcessLookupError, PermissionError):
         pass

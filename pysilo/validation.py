@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import foam, rheology
-from .fields import cell_centres, latest_time, read_field, write_internal_field
+from .fields import cell_centres, latest_time, read_field, times, write_internal_field
 from .numerics import ETA_AIR, Numerics, transport_values
 from .rheology import MuIParameters
 from .templating import render_case
@@ -105,7 +105,8 @@ def incline(
     y = cell_centres(case)[:, 1]
     last = latest_time(case)
     u = read_field(case, "U", last)[:, 0]
-    before = read_field(case, "U", _previous_time(case, last))[:, 0]
+    written = times(case)
+    before = read_field(case, "U", written[written.index(last) - 1])[:, 0]
     in_layer = y < depth
     surface_pressure = params.rho_air * cos_theta * (height - depth)
     u_exact = rheology.bagnold_velocity(
@@ -123,16 +124,6 @@ def incline(
         steady_change=change,
         case=case,
     )
-
-
-def _previous_time(case: Path, time: str) -> str:
-    from .fields import times
-
-    all_times = times(case)
-    index = all_times.index(time)
-    if index == 0:
-        raise ValueError(f"{case} has no time before {time}")
-    return all_times[index - 1]
 
 
 # -------------------------------------------------------------- plane shear
@@ -179,10 +170,9 @@ def plane_shear(
         "lid_speed": shear_rate * height,
         "p_ref_value": pressure,
         "end_time": 0.01 * steps,
-        "write_interval": 0.01 * steps,
+        "write_interval": steps,
         "write_control": "timeStep",
     }
-    values["write_interval"] = steps
     render_case(["common", "shear"], case, values)
     prepare(case)
     y = cell_centres(case)[:, 1]
