@@ -48,3 +48,19 @@ def test_existing_case_is_kept_without_force(tmp_path, foam_env):
     assert marker.exists()
     case.write_case(c, folder, force=True)
     assert not marker.exists()
+
+
+def test_every_rendered_dictionary_parses(tmp_path, foam_env):
+    from pysilo import foam
+
+    c = config.from_mapping({"insert": {"shape": "circle"}})
+    folder = case.write_case(c, tmp_path / "circle")
+    files = [
+        p
+        for sub in ("system", "constant", "0.orig")
+        for p in sorted((folder / sub).iterdir())
+        if p.is_file() and p.suffix not in (".stl",) and p.name not in ("C", "V")
+    ]
+    assert len(files) >= 12
+    for path in files:
+        foam.run(["foamDictionary", "-keywords", str(path)], folder, log_name="foamDictionary")
