@@ -112,6 +112,29 @@ def _post(args: argparse.Namespace) -> int:
     return 0
 
 
+def _study(args: argparse.Namespace) -> int:
+    from . import study as study_module
+
+    overrides = {}
+    if args.resolution is not None:
+        overrides["mesh.cells_across"] = args.resolution
+    if args.end_time is not None:
+        overrides["run.end_time"] = args.end_time
+    study = study_module.load_study(args.study, overrides)
+    directory = Path(args.dir or f"runs/study-{study.name}")
+    start = time.perf_counter()
+    table = study_module.run_study(study, directory, jobs=args.jobs, ranks=args.np)
+    wall = time.perf_counter() - start
+    shown = [c for c in ("case", "status", "Q", "Q_uncertainty", "static_fraction",
+                         "static_above_insert", "static_rest", "wall_time", "cells", "reason")
+             if c in table.columns]
+    print(table[shown].to_string(index=False))
+    failed = int((table["status"] != "completed").sum())
+    print(f"{directory}: {len(table)} cases, {failed} not completed, wall time {wall:.0f} s; "
+          f"table {directory / 'table.csv'} and .parquet")
+    return 0 if failed == 0 else 1
+
+
 def _add_case_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("config", nargs="?", help="configuration file (.yaml or .toml)")
     parser.add_argument("--shape", help="insert shape (overrides the file)")
@@ -138,6 +161,15 @@ def build_parser() -> argparse.ArgumentParser:
     post = commands.add_parser("post", help="post-process a finished run again")
     post.add_argument("--case", default="runs/silo", help="case folder")
     post.set_defaults(run=_post)
+
+    study = commands.add_parser("study", help="run a parameter study (a preset or a study file)")
+    study.add_argument("study", help="preset (shapes, sizes) or study file (.yaml)")
+    study.add_argument("--dir", help="study folder (default runs/study-NAME)")
+    study.add_argument("--jobs", type=_positive(int, "--jobs"), help="cases at once (default: cores / --np)")
+    study.add_argument("--np", type=_positive(int, "--np"), default=1, help="MPI ranks per case")
+    study.add_argument("--resolution", type=int, help="cells across the silo, for every case")
+    study.add_argument("--end-time", type=float, help="simulated end time, for every case")
+    study.set_defaults(run=_study)
 
     incline = commands.add_parser(
         "incline", help="steady flow down a rough incline against the Bagnold profile"

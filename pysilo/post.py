@@ -78,7 +78,7 @@ def flow_rate(
     t, mass = t[usable], mass[usable]
     rate = -np.gradient(mass, t) / phi_rho_s
     dt = np.median(np.diff(t))
-    width = max(1, int(round(smoothing / dt)))
+    width = min(max(1, int(round(smoothing / dt))), max(1, len(t) // 4))
     smooth = np.convolve(rate, np.ones(width) / width, mode="same")
     half = t >= 0.5 * (t[0] + t[-1])
     reference = float(np.median(smooth[half]))

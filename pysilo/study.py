@@ -1,0 +1,239 @@
+"""Parameter studies: a grid of cases over any configuration key, run
+concurrently, resumable, with failures recorded and the rest carried on.
+
+Each case lives in `<study>/cases/<id>/`; its outcome is its own
+`results.json` (or `failed.json`), and the study's table is rebuilt from
+those files, so a killed sweep loses nothing and a resumed one duplicates
+nothing: finished cases are skipped, interrupted ones continue from their
+latest time.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import json
+import os
+import re
+import traceback
+from collections.abc import Mapping
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+import yaml
+
+from . import case as case_module
+from . import config as config_module
+from . import post, run
+
+#: A study's preset grids (SPEC 7). `sizes` is the base-model half of the
+#: size study; its nonlocal half and the `extensions` preset need the
+#: extended models.
+PRESETS: dict[str, dict[str, Any]] = {
+    "shapes": {
+        "base": {},
+        "grid": {
+            "insert.shape": ["none", "diamond", "square", "circle", "triangle_up", "triangle_down"]
+        },
+    },
+    "sizes": {
+        "base": {"insert": {"shape": "diamond", "top": None}},
+        "grid": {
+            "insert.width": [4.6875, 9.375, 18.75, 28.125, 37.5],
+            "insert.gap": [2.34375, 9.375, 18.75, 28.125, 37.5],
+        },
+    },
+}
+
+
+@dataclass(frozen=True)
+class CaseSpec:
+    id: str
+    parameters: dict[str, Any]
+    config: dict[str, Any]
+
+
+@dataclass
+class Study:
+    """`base` configuration, varied over the product of `grid`'s lists, or
+    over the explicit list `cases` of {dotted key: value} (one of the two)."""
+
+    name: str
+    base: dict[str, Any] = field(default_factory=dict)
+    grid: dict[str, list[Any]] = field(default_factory=dict)
+    explicit: list[dict[str, Any]] | None = None
+
+    def parameter_sets(self) -> list[dict[str, Any]]:
+        if self.explicit is not None:
+            return [dict(c) for c in self.explicit]
+        keys = list(self.grid)
+        return [dict(zip(keys, values)) for values in itertools.product(*(self.grid[k] for k in keys))]
+
+    def cases(self) -> list[CaseSpec]:
+        specs = []
+        for parameters in self.parameter_sets():
+            data = copy.deepcopy(self.base)
+            for key, value in parameters.items():
+                _set_dotted(data, key, value)
+            config_module.from_mapping(data)  # every case is valid before any runs
+            specs.append(CaseSpec(_case_id(parameters), parameters, data))
+        ids = [s.id for s in specs]
+        if len(set(ids)) != len(ids):
+            raise config_module.ConfigError(f"study {self.name}: two cases share an id")
+        return specs
+
+
+def load_study(name_or_path: str, overrides: Mapping[str, Any] | None = None) -> Study:
+    """A preset by name, or a study file: {name, base: {...}, grid: {key: [values]}}."""
+    if name_or_path in PRESETS:
+        preset = copy.deepcopy(PRESETS[name_or_path])
+        study = Study(name_or_path, preset["base"], preset["grid"])
+    else:
+        path = Path(name_or_path)
+        if not path.is_file():
+            raise config_module.ConfigError(
+                f"study {name_or_path!r} is neither a preset ({', '.join(PRESETS)}) nor a file"
+            )
+        data = yaml.safe_load(path.read_text()) or {}
+        unknown = set(data) - {"name", "base", "grid", "cases"}
+        if unknown:
+            raise config_module.ConfigError(
+                f"study file {path}: unknown key(s) {', '.join(sorted(unknown))}; "
+                "allowed: name, base, grid, cases"
+            )
+        if ("grid" in data) == ("cases" in data):
+            raise config_module.ConfigError(f"study file {path}: give either grid or cases")
+        grid = data.get("grid", {})
+        for key, values in grid.items():
+            if not isinstance(values, list) or not values:
+                raise config_module.ConfigError(
+                    f"study file {path}: grid.{key} = {values!r} must be a non-empty list"
+                )
+        explicit = data.get("cases")
+        if explicit is not None and (not isinstance(explicit, list) or not explicit):
+            raise config_module.ConfigError(f"study file {path}: cases must be a non-empty list")
+        study = Study(data.get("name", path.stem), data.get("base", {}), grid, explicit)
+    for key, value in (overrides or {}).items():
+        _set_dotted(study.base, key, value)
+    return study
+
+
+def run_one(spec: CaseSpec, folder: Path, ranks: int = 1) -> dict[str, Any]:
+    """Run (or resume) one case of a study; its outcome is written beside it."""
+    folder = Path(folder)
+    done = folder / "results.json"
+    if done.is_file():
+        return _row(spec, json.loads(done.read_text()))
+    failed = folder / "failed.json"
+    failed.unlink(missing_ok=True)
+    try:
+        config = config_module.from_mapping(spec.config)
+        if (folder / case_module.CONFIG_NAME).is_file() and run.has_results(folder):
+            record = run.run_case(folder, ranks=ranks, resume=True, progress=False)
+        else:
+            case_module.write_case(config, folder, force=True)
+            record = run.run_case(folder, ranks=ranks, progress=False)
+        if record.status == "interrupted":
+            raise KeyboardInterrupt
+        results = post.post_process(folder, cost=record.to_dict())
+        return _row(spec, results)
+    except KeyboardInterrupt:
+        raise
+    except Exception as exc:  # recorded, and the sweep carries on
+        reason = f"{type(exc).__name__}: {exc}"
+        folder.mkdir(parents=True, exist_ok=True)
+        failed.write_text(
+            json.dumps({"reason": reason, "traceback": traceback.format_exc()}, indent=2)
+        )
+        return {"case": spec.id, **spec.parameters, "status": "failed", "reason": reason}
+
+
+def run_study(
+    study: Study,
+    directory: Path,
+    jobs: int | None = None,
+    ranks: int = 1,
+) -> pd.DataFrame:
+    """Run every case of `study` under `directory`; returns and writes the table.
+
+    `jobs` cases run at once (default: the cores over the ranks per case).
+    """
+    directory = Path(directory)
+    specs = study.cases()
+    (directory / "cases").mkdir(parents=True, exist_ok=True)
+    (directory / "study.yaml").write_text(
+        yaml.safe_dump(
+            {"name": study.name, "base": study.base}
+            | ({"cases": study.explicit} if study.explicit is not None else {"grid": study.grid}),
+            sort_keys=False,
+        )
+    )
+    jobs = jobs or max(1, (os.cpu_count() or 1) // ranks)
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(run_one, s, directory / "cases" / s.id, ranks) for s in specs]
+        for future in as_completed(futures):
+            future.result()
+    return write_table(study, directory)
+
+
+def collect(study: Study, directory: Path) -> pd.DataFrame:
+    """The study's table, one row per case, from the cases' own result files."""
+    rows = []
+    for spec in study.cases():
+        folder = Path(directory) / "cases" / spec.id
+        if (folder / "results.json").is_file():
+            rows.append(_row(spec, json.loads((folder / "results.json").read_text())))
+        elif (folder / "failed.json").is_file():
+            reason = json.loads((folder / "failed.json").read_text())["reason"]
+            rows.append({"case": spec.id, **spec.parameters, "status": "failed", "reason": reason})
+        else:
+            rows.append({"case": spec.id, **spec.parameters, "status": "pending"})
+    return pd.DataFrame(rows)
+
+
+def write_table(study: Study, directory: Path) -> pd.DataFrame:
+    table = collect(study, directory)
+    table.to_csv(Path(directory) / "table.csv", index=False)
+    table.to_parquet(Path(directory) / "table.parquet", index=False)
+    return table
+
+
+def _row(spec: CaseSpec, results: Mapping[str, Any]) -> dict[str, Any]:
+    q = results["flow_rate"]
+    s = results["static_fraction"]
+    cost = results.get("cost", {})
+    return {
+        "case": spec.id,
+        **spec.parameters,
+        "status": "completed",
+        "model": results.get("model", "base"),
+        "Q": q["Q"],
+        "Q_uncertainty": q["uncertainty"],
+        "fit_start": q["window"][0],
+        "fit_end": q["window"][1],
+        "static_fraction": s["total"],
+        "static_above_insert": s["above_insert"],
+        "static_rest": s["rest"],
+        "static_time": s["time"],
+        "wall_time": cost.get("wall_time"),
+        "steps": cost.get("steps"),
+        "cells": results["cells"],
+        "cells_across": results["config"]["mesh"]["cells_across"],
+    }
+
+
+def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:
+    parts = key.split(".")
+    if len(parts) != 2:
+        raise config_module.ConfigError(f"grid key {key!r} must be section.name, e.g. insert.shape")
+    data.setdefault(parts[0], {})[parts[1]] = value
+
+
+def _case_id(parameters: Mapping[str, Any]) -> str:
+    if not parameters:
+        return "base"
+    text = "_".join(f"{k.split('.')[-1]}-{v}" for k, v in parameters.items())
+    return re.sub(r"[^A-Za-z0-9_.-]+", "", text)

@@ -1,0 +1,93 @@
+"""Sweeps: concurrent cases, a failure recorded while the rest carry on, and a
+sweep killed in the middle and resumed without lost or duplicated rows."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pandas as pd
+import pytest
+import yaml
+
+from pysilo import study as study_module
+from pysilo.config import ConfigError
+
+SMALL = {
+    "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+    "insert": {"top": 35.0},
+    "mesh": {"cells_across": 40},
+    "run": {"end_time": 20.0},
+}
+CASES = [
+    {"insert.shape": "diamond"},
+    {"insert.shape": "square"},
+    # made to fail: too short a run for a steady flow rate
+    {"insert.shape": "circle", "run.end_time": 1.0},
+]
+
+
+def write_study(tmp_path):
+    path = tmp_path / "tiny.yaml"
+    path.write_text(yaml.safe_dump({"name": "tiny", "base": SMALL, "cases": CASES}))
+    return path
+
+
+def test_tiny_sweep_records_its_failure_and_carries_on(tmp_path, foam_env):
+    study = study_module.load_study(str(write_study(tmp_path)))
+    table = study_module.run_study(study, tmp_path / "sweep", jobs=2)
+    assert len(table) == 3
+    done = table[table.status == "completed"]
+    assert sorted(done["insert.shape"]) == ["diamond", "square"]
+    assert (done.Q > 0).all() and (done.cells > 0).all() and (done.wall_time > 0).all()
+    failed = table[table.status == "failed"].iloc[0]
+    assert failed["insert.shape"] == "circle" and "steady" in failed.reason
+    on_disk = pd.read_parquet(tmp_path / "sweep" / "table.parquet")
+    assert list(on_disk.case) == list(table.case)
+    assert pd.read_csv(tmp_path / "sweep" / "table.csv").shape[0] == 3
+
+
+def test_killed_sweep_resumes_without_lost_or_duplicated_rows(tmp_path, foam_env):
+    path = write_study(tmp_path)
+    directory = tmp_path / "killed"
+    command = [sys.executable, "-m", "pysilo.cli", "study", str(path), "--dir", str(directory), "--jobs", "2"]
+    proc = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    # kill once at least one case has run for a while
+    while time.time() < deadline and not list(directory.glob("cases/*/[1-9]*")):
+        time.sleep(0.5)
+    time.sleep(2.0)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (directory / "table.csv").exists()  # it really died mid-sweep
+    study = study_module.load_study(str(path))
+    table = study_module.run_study(study, directory, jobs=2)
+    assert sorted(table.case) == sorted(s.id for s in study.cases())
+    assert table.case.is_unique
+    assert (table.status == "completed").sum() == 2
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        ({"grid": {"insert.shape": "diamond"}}, "must be a non-empty list"),
+        ({"grid": {"insert.shape": ["diamond"]}, "cases": [{}]}, "either grid or cases"),
+        ({"grid": {"insert.shape": ["star"]}}, "insert.shape = 'star' is unknown"),
+        ({"grid": {"shape": ["diamond"]}}, "must be section.name"),
+    ],
+)
+def test_bad_studies_are_named(tmp_path, content, message):
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(content))
+    with pytest.raises(ConfigError, match=message):
+        study_module.load_study(str(path)).cases()
+
+
+def test_presets_expand():
+    shapes = study_module.load_study("shapes").cases()
+    assert [c.parameters["insert.shape"] for c in shapes] == [
+        "none", "diamond", "square", "circle", "triangle_up", "triangle_down"
+    ]
+    sizes = study_module.load_study("sizes").cases()
+    assert len(sizes) == 25
