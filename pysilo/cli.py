@@ -135,6 +135,14 @@ def _study(args: argparse.Namespace) -> int:
     return 0 if failed == 0 else 1
 
 
+def _report(args: argparse.Namespace) -> int:
+    from .report import build_report
+
+    page = build_report(Path(args.dir))
+    print(f"report: {page}")
+    return 0
+
+
 def _add_case_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("config", nargs="?", help="configuration file (.yaml or .toml)")
     parser.add_argument("--shape", help="insert shape (overrides the file)")
@@ -170,6 +178,10 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("--resolution", type=int, help="cells across the silo, for every case")
     study.add_argument("--end-time", type=float, help="simulated end time, for every case")
     study.set_defaults(run=_study)
+
+    report = commands.add_parser("report", help="an HTML report of a study's table and figures")
+    report.add_argument("dir", help="study folder")
+    report.set_defaults(run=_report)
 
     incline = commands.add_parser(
         "incline", help="steady flow down a rough incline against the Bagnold profile"

@@ -46,6 +46,15 @@ def test_tiny_sweep_records_its_failure_and_carries_on(tmp_path, foam_env):
     on_disk = pd.read_parquet(tmp_path / "sweep" / "table.parquet")
     assert list(on_disk.case) == list(table.case)
     assert pd.read_csv(tmp_path / "sweep" / "table.csv").shape[0] == 3
+    # the report builds from that table and holds each figure
+    from pysilo.report import build_report
+
+    page = build_report(tmp_path / "sweep")
+    text = page.read_text()
+    for figure in ("flow_rate.png", "static_fraction.png"):
+        assert figure in text and (page.parent / figure).stat().st_size > 5000
+    assert text.count("_velocity.png") == 2 and text.count("_pressure.png") == 2
+    assert "failed" in text and "wall_time" in text
 
 
 def test_killed_sweep_resumes_without_lost_or_duplicated_rows(tmp_path, foam_env):

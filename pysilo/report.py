@@ -1,0 +1,94 @@
+"""An HTML report of a study: its table (with cost columns) and figures."""
+
+from __future__ import annotations
+
+import html
+import shutil
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+
+def build_report(directory: Path) -> Path:
+    """Write `<directory>/report/index.html` with its PNGs beside it."""
+    directory = Path(directory)
+    table_path = directory / "table.parquet"
+    if not table_path.is_file():
+        raise FileNotFoundError(f"{table_path} does not exist: run the study first")
+    table = pd.read_parquet(table_path)
+    out = directory / "report"
+    out.mkdir(parents=True, exist_ok=True)
+    done = table[table.status == "completed"]
+    label = _label_column(table)
+    sections = [f"<h1>Study {html.escape(directory.name)}</h1>", _table_html(table)]
+
+    if not done.empty:
+        names = done[label].astype(str).tolist()
+        fig, ax = plt.subplots(figsize=(6, 3.2))
+        ax.bar(names, done.Q, yerr=done.Q_uncertainty, color="steelblue", capsize=3)
+        ax.set_ylabel("Q / sqrt(g d^3)")
+        ax.set_title("Flow rate")
+        ax.tick_params(axis="x", rotation=30)
+        sections.append(_figure(fig, out / "flow_rate.png", "Flow rate per case, with its uncertainty"))
+
+        fig, ax = plt.subplots(figsize=(6, 3.2))
+        x = np.arange(len(names))
+        ax.bar(x - 0.2, done.static_above_insert, 0.4, label="above the insert")
+        ax.bar(x + 0.2, done.static_rest, 0.4, label="elsewhere")
+        ax.set_xticks(x, names, rotation=30)
+        ax.set_ylabel("static fraction")
+        ax.legend()
+        sections.append(_figure(fig, out / "static_fraction.png", "Static fraction per case"))
+
+        panels = []
+        for _, row in done.iterrows():
+            for kind in ("velocity", "pressure"):
+                source = directory / "cases" / row.case / "pictures" / f"{kind}.png"
+                if source.is_file():
+                    target = out / f"{row.case}_{kind}.png"
+                    shutil.copyfile(source, target)
+                    panels.append(f'<img src="{target.name}" alt="{kind} {row.case}" width="320">')
+        if panels:
+            sections.append("<h2>Velocity and pressure</h2><div>" + "".join(panels) + "</div>")
+
+    page = out / "index.html"
+    page.write_text(
+        "<!doctype html><html><head><meta charset='utf-8'><title>pysilo study</title>"
+        "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
+        "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}"
+        "</style></head><body>" + "\n".join(sections) + "</body></html>\n"
+    )
+    return page
+
+
+def _label_column(table: pd.DataFrame) -> str:
+    varying = [
+        c for c in table.columns
+        if "." in c and table[c].astype(str).nunique() > 1
+    ]
+    return varying[0] if varying else "case"
+
+
+def _table_html(table: pd.DataFrame) -> str:
+    columns = [
+        c for c in ("case", "status", "Q", "Q_uncertainty", "static_fraction", "static_above_insert",
+                    "static_rest", "wall_time", "steps", "cells", "cells_across", "reason")
+        if c in table.columns
+    ]
+    body = table[columns].to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="")
+    return (
+        "<h2>Cases</h2><p>Cost: wall time (s), time steps and cells of each run. "
+        "The mesh error of the resolution used is measured by the speed-against-error "
+        "benchmark.</p>" + body
+    )
+
+
+def _figure(fig, path: Path, caption: str) -> str:
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return f'<figure><img src="{path.name}" alt="{html.escape(caption)}"><figcaption>{html.escape(caption)}</figcaption></figure>'
