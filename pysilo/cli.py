@@ -55,7 +55,21 @@ def _config(args: argparse.Namespace) -> config_module.RunConfig:
         data.setdefault("mesh", {})["cells_across"] = args.resolution
     if args.end_time is not None:
         data.setdefault("run", {})["end_time"] = args.end_time
+    for item in args.set or []:
+        key, value = _parse_setting(item)
+        section, _, name = key.partition(".")
+        data.setdefault(section, {})[name] = value
     return config_module.from_mapping(data)
+
+
+def _parse_setting(item: str) -> tuple[str, object]:
+    """`section.name=value`, the value read as YAML (numbers, lists, null)."""
+    import yaml
+
+    key, sep, text = item.partition("=")
+    if not sep or key.count(".") != 1:
+        raise ConfigError(f"--set {item!r}: expected section.name=value, e.g. insert.width=12")
+    return key.strip(), yaml.safe_load(text)
 
 
 def _mesh(args: argparse.Namespace) -> int:
@@ -148,6 +162,10 @@ def _add_case_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--shape", help="insert shape (overrides the file)")
     parser.add_argument("--resolution", type=int, help="cells across the silo (default 128)")
     parser.add_argument("--end-time", type=float, help="simulated end time")
+    parser.add_argument(
+        "--set", action="append", metavar="SECTION.NAME=VALUE",
+        help="any configuration key, e.g. --set insert.gap=10 --set silo.fill_height=100",
+    )
     parser.add_argument("--case", default="runs/silo", help="case folder (default runs/silo)")
     parser.add_argument("--force", action="store_true", help="replace an existing case")
 
