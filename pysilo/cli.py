@@ -137,7 +137,9 @@ def _study(args: argparse.Namespace) -> int:
     study = study_module.load_study(args.study, overrides)
     directory = Path(args.dir or f"runs/study-{study.name}")
     start = time.perf_counter()
-    table = study_module.run_study(study, directory, jobs=args.jobs, ranks=args.np)
+    table = study_module.run_study(
+        study, directory, jobs=args.jobs, ranks=args.np, scheduler=args.scheduler
+    )
     wall = time.perf_counter() - start
     shown = [c for c in ("case", "status", "Q", "Q_uncertainty", "static_fraction",
                          "static_above_insert", "static_rest", "wall_time", "cells", "reason")
@@ -193,6 +195,7 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("--dir", help="study folder (default runs/study-NAME)")
     study.add_argument("--jobs", type=_positive(int, "--jobs"), help="cases at once (default: cores / --np)")
     study.add_argument("--np", type=_positive(int, "--np"), default=1, help="MPI ranks per case")
+    study.add_argument("--scheduler", help="run the cases on this Dask scheduler (tcp://HOST:PORT)")
     study.add_argument("--resolution", type=int, help="cells across the silo, for every case")
     study.add_argument("--end-time", type=float, help="simulated end time, for every case")
     study.set_defaults(run=_study)

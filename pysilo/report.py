@@ -45,6 +45,19 @@ def build_report(directory: Path) -> Path:
         ax.legend()
         sections.append(_figure(fig, out / "static_fraction.png", "Static fraction per case"))
 
+        if {"insert.width", "insert.gap"} <= set(done.columns):
+            for column, title in (("Q", "Q"), ("static_fraction", "static fraction")):
+                grid = done.pivot_table(index="insert.gap", columns="insert.width", values=column)
+                fig, ax = plt.subplots(figsize=(5, 4))
+                shown = ax.pcolormesh(
+                    _edges(grid.columns.to_numpy(float)), _edges(grid.index.to_numpy(float)),
+                    grid.to_numpy(), shading="flat", cmap="viridis",
+                )
+                fig.colorbar(shown, ax=ax, label=title)
+                ax.set_xlabel("insert width W_i / d")
+                ax.set_ylabel("height above the base H_i / d")
+                sections.append(_figure(fig, out / f"map_{column}.png", f"{title} over insert width and height"))
+
         panels = []
         for _, row in done.iterrows():
             for kind in ("velocity", "pressure"):
@@ -64,6 +77,14 @@ def build_report(directory: Path) -> Path:
         "</style></head><body>" + "\n".join(sections) + "</body></html>\n"
     )
     return page
+
+
+def _edges(centres: np.ndarray) -> np.ndarray:
+    """Cell edges around sorted grid values (for pcolormesh)."""
+    if len(centres) == 1:
+        return np.array([centres[0] - 0.5, centres[0] + 0.5])
+    mids = 0.5 * (centres[1:] + centres[:-1])
+    return np.concatenate(([2 * centres[0] - mids[0]], mids, [2 * centres[-1] - mids[-1]]))
 
 
 def _label_column(table: pd.DataFrame) -> str:

@@ -156,10 +156,15 @@ def run_study(
     directory: Path,
     jobs: int | None = None,
     ranks: int = 1,
+    scheduler: str | Any | None = None,
 ) -> pd.DataFrame:
     """Run every case of `study` under `directory`; returns and writes the table.
 
-    `jobs` cases run at once (default: the cores over the ranks per case).
+    Locally, `jobs` cases run at once (default: the cores over the ranks per
+    case). With `scheduler` (a Dask scheduler address, or a
+    dask.distributed Client or cluster) every case is a task on that
+    cluster instead; `directory` must then be on a file system the workers
+    share.
     """
     directory = Path(directory)
     specs = study.cases()
@@ -171,12 +176,32 @@ def run_study(
             sort_keys=False,
         )
     )
-    jobs = jobs or max(1, (os.cpu_count() or 1) // ranks)
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        futures = [pool.submit(run_one, s, directory / "cases" / s.id, ranks) for s in specs]
-        for future in as_completed(futures):
-            future.result()
+    folders = [(directory / "cases" / s.id).resolve() for s in specs]
+    if scheduler is not None:
+        _run_on_dask(scheduler, specs, folders, ranks)
+    else:
+        jobs = jobs or max(1, (os.cpu_count() or 1) // ranks)
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = [pool.submit(run_one, s, f, ranks) for s, f in zip(specs, folders)]
+            for future in as_completed(futures):
+                future.result()
     return write_table(study, directory)
+
+
+def _run_on_dask(scheduler: Any, specs: list[CaseSpec], folders: list[Path], ranks: int) -> None:
+    from dask.distributed import Client
+
+    if isinstance(scheduler, Client):
+        client, own = scheduler, False
+    else:
+        client, own = Client(scheduler), True
+    try:
+        # a case holds its cores for the whole run: one task per worker thread
+        futures = client.map(run_one, specs, folders, [ranks] * len(specs), pure=False)
+        client.gather(futures)
+    finally:
+        if own:
+            client.close()
 
 
 def collect(study: Study, directory: Path) -> pd.DataFrame:

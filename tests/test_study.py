@@ -100,3 +100,32 @@ def test_presets_expand():
     ]
     sizes = study_module.load_study("sizes").cases()
     assert len(sizes) == 25
+
+
+def test_sweep_on_a_dask_cluster(tmp_path, foam_env):
+    from dask.distributed import Client, LocalCluster
+
+    path = tmp_path / "dask.yaml"
+    path.write_text(yaml.safe_dump({"name": "dask", "base": SMALL, "cases": CASES[:2]}))
+    study = study_module.load_study(str(path))
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True) as cluster:
+        address = cluster.scheduler_address
+        table = study_module.run_study(study, tmp_path / "on-dask", scheduler=address)
+    assert list(table.status) == ["completed", "completed"]
+    assert (table.Q > 0).all()
+
+
+def test_report_maps_over_insert_width_and_height(tmp_path):
+    from pysilo.report import build_report
+
+    rows = [
+        {"case": f"w{w}-g{g}", "insert.width": w, "insert.gap": g, "status": "completed",
+         "Q": 20.0 + 0.1 * w - 0.01 * g, "Q_uncertainty": 0.1, "static_fraction": 0.01 * w,
+         "static_above_insert": 0.0, "static_rest": 0.01, "wall_time": 1.0, "steps": 10,
+         "cells": 100, "cells_across": 128}
+        for w in (5.0, 10.0, 20.0) for g in (2.0, 10.0, 20.0, 40.0)
+    ]
+    pd.DataFrame(rows).to_parquet(tmp_path / "table.parquet")
+    page = build_report(tmp_path)
+    for figure in ("map_Q.png", "map_static_fraction.png"):
+        assert figure in page.read_text() and (page.parent / figure).stat().st_size > 5000
