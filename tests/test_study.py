@@ -103,7 +103,7 @@ def test_presets_expand():
 
 
 def test_sweep_on_a_dask_cluster(tmp_path, foam_env):
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import LocalCluster
 
     path = tmp_path / "dask.yaml"
     path.write_text(yaml.safe_dump({"name": "dask", "base": SMALL, "cases": CASES[:2]}))
