@@ -83,8 +83,9 @@ def run_case(
     progress: bool = True,
     limits: DivergenceLimits = DivergenceLimits(),
     stop_after: float | None = None,
+    solver: str = "granularInterFoam",
 ) -> RunRecord:
-    """Run the solver in `case` to its endTime; `stop_after` (wall seconds)
+    """Run `solver` in `case` to its endTime; `stop_after` (wall seconds)
     interrupts it as Ctrl-C would (for tests and time-boxed runs)."""
     case = Path(case)
     if not isinstance(ranks, int) or ranks < 1:
@@ -99,9 +100,9 @@ def run_case(
     env = {**foam.environment().variables(), "PWD": str(case.resolve())}
     if ranks > 1:
         _decompose(case, ranks, resume)
-        command = ["mpirun", "-np", str(ranks), "granularInterFoam", "-parallel"]
+        command = ["mpirun", "-np", str(ranks), solver, "-parallel"]
     else:
-        command = ["granularInterFoam"]
+        command = [solver]
 
     log_path = case / "log.solver"
     mode = "a" if resume and log_path.exists() else "w"
@@ -154,7 +155,7 @@ def run_case(
     if status == "completed" and proc.returncode != 0:
         tail = "\n".join(log_path.read_text(errors="replace").splitlines()[-15:])
         raise RunError(
-            f"{case}: granularInterFoam failed (exit {proc.returncode}) at t = {reached:g}; "
+            f"{case}: {solver} failed (exit {proc.returncode}) at t = {reached:g}; "
             f"last good time {last_good}:\n{tail}",
             case, last_good,
         )
