@@ -67,8 +67,13 @@ def write_case(config: RunConfig, case: Path, force: bool = False) -> Path:
         )
     config_module.save(config, case / CONFIG_NAME)
     (case / "case.foam").touch()
-    foam.run(["sh", "./Allrun.pre"], case, log_name="Allrun.pre")
+    prepare(case)
     return case
+
+
+def prepare(case: Path) -> None:
+    """Mesh and initial fields: the case's own Allrun.pre."""
+    foam.run(["sh", "./Allrun.pre"], case, log_name="Allrun.pre")
 
 
 def mesh_quality(config: RunConfig, case: Path) -> MeshQuality:

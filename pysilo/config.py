@@ -22,7 +22,7 @@ from typing import Any
 import yaml
 
 from .geometry import GeometryError, Insert, Scene, Silo
-from .mesh import MeshSettings
+from .mesh import MeshSettings, mesh_values
 from .rheology import MuIParameters
 from .numerics import ETA_AIR, Numerics
 
@@ -54,8 +54,6 @@ class RunConfig:
         try:
             self.scene.validate()
             self.mesh.validate()
-            from .mesh import mesh_values
-
             mesh_values(self.scene, self.mesh)
         except GeometryError as exc:
             raise ConfigError(str(exc)) from exc

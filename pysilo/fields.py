@@ -90,6 +90,21 @@ def cell_volumes(case: Path) -> NDArray[np.float64]:
     return np.asarray(FoamFieldFile(path).internal_field, dtype=float)
 
 
+def function_object_table(case: Path, name: str) -> NDArray[np.float64]:
+    """A function object's .dat rows over all restarts, in time order.
+
+    A restarted run writes a new table from its start time; where two
+    tables hold the same time the later run's row is kept.
+    """
+    files = sorted((Path(case) / "postProcessing" / name).rglob("*.dat"))
+    if not files:
+        raise FileNotFoundError(f"{case}/postProcessing/{name} has no table: has the case run?")
+    rows = np.concatenate([np.atleast_2d(np.loadtxt(f, comments="#")) for f in files])
+    rows = rows[np.argsort(rows[:, 0], kind="stable")]
+    _, last = np.unique(rows[::-1, 0], return_index=True)
+    return rows[::-1][last]
+
+
 def _cell_count(case: Path) -> int:
     owner = FoamFieldFile(Path(case) / "constant" / "polyMesh" / "owner")
     note = owner.get(("FoamFile", "note"), "")

@@ -25,7 +25,13 @@ from numpy.typing import NDArray  # noqa: E402
 
 from . import config as config_module  # noqa: E402
 from .config import RunConfig  # noqa: E402
-from .fields import cell_centres, cell_volumes, complete_field_times, read_field  # noqa: E402
+from .fields import (  # noqa: E402
+    cell_centres,
+    cell_volumes,
+    complete_field_times,
+    function_object_table,
+    read_field,
+)
 
 STATIC_SPEED = 1e-3
 """|u| below which granular material counts as static (SPEC 6), in sqrt(g d)."""
@@ -51,14 +57,10 @@ class FlowRate:
 
 def grain_mass_history(case: Path, rho_granular: float) -> tuple[NDArray, NDArray]:
     """(t, M(t)) from the grainVolume function object, over all restarts."""
-    files = sorted((Path(case) / "postProcessing" / "grainVolume").rglob("*.dat"))
-    if not files:
-        raise PostError(f"{case}/postProcessing/grainVolume has no table: has the case run?")
-    rows = np.concatenate([np.atleast_2d(np.loadtxt(f, comments="#")) for f in files])
-    rows = rows[np.argsort(rows[:, 0], kind="stable")]
-    # a resumed run repeats the times after its restart: keep the latest
-    _, last = np.unique(rows[::-1, 0], return_index=True)
-    rows = rows[::-1][last]
+    try:
+        rows = function_object_table(case, "grainVolume")
+    except FileNotFoundError as exc:
+        raise PostError(str(exc)) from exc
     return rows[:, 0], rows[:, 1] * rho_granular
 
 

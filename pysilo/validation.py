@@ -7,22 +7,28 @@ returns plain data (arrays and numbers) for the tests and benchmarks.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
 from . import foam, rheology
-from .fields import cell_centres, latest_time, read_field, times, write_internal_field
+from .case import prepare, write_case
+from .config import RunConfig
+from .fields import (
+    cell_centres,
+    function_object_table,
+    latest_time,
+    read_field,
+    times,
+    write_internal_field,
+)
+from .geometry import Insert, Scene, Silo
+from .mesh import MeshSettings
 from .numerics import ETA_AIR, Numerics, transport_values
 from .rheology import MuIParameters
 from .templating import render_case
-
-def prepare(case: Path) -> None:
-    """Mesh and initial fields: the case's own Allrun.pre."""
-    foam.run(["sh", "./Allrun.pre"], case, log_name="Allrun.pre")
-
 
 def solve(case: Path, solver: str = "granularInterFoam", timeout: float | None = None) -> Path:
     return foam.run([solver], case, log_name="solver", timeout=timeout)
@@ -41,7 +47,6 @@ class InclineResult:
     steady_change: float
     """Relative L2 change of the profile over the last tenth of the run."""
     case: Path
-    meta: dict[str, object] = field(default_factory=dict)
 
     @property
     def l2_error(self) -> float:
@@ -252,16 +257,6 @@ class SiloBoxResult:
     alpha_max: float
     finite: bool
     case: Path
-    params: MuIParameters = MuIParameters()
-
-    def flow_rate(self, start: float) -> float:
-        """Q = -(dM/dt)/(phi_max rho_s) from a straight-line fit of M over t >= start.
-
-        A first estimate; pysilo's post-processing finds the steady window itself.
-        """
-        window = self.time >= start
-        slope = np.polyfit(self.time[window], self.grain_mass[window], 1)[0]
-        return float(-slope / (self.params.phi_max * self.params.rho_s))
 
 
 def silo_box(
@@ -277,11 +272,6 @@ def silo_box(
     solver: str = "granularInterFoam",
 ) -> SiloBoxResult:
     """A flat-bottomed silo without insert discharging through its orifice."""
-    from . import case as case_module
-    from .config import RunConfig
-    from .geometry import Insert, Scene, Silo
-    from .mesh import MeshSettings
-
     config = RunConfig(
         scene=Scene(Silo(width, height, fill_height, orifice), Insert(shape="none")),
         mesh=MeshSettings(cells_across=cells_across),
@@ -289,11 +279,11 @@ def silo_box(
         numerics=numerics,
         end_time=end_time,
     )
-    case_module.write_case(config, case)
+    write_case(config, case)
     solve(case, solver)
 
-    volume = _function_object_table(case, "grainVolume")
-    flow = _function_object_table(case, "outflow")
+    volume = function_object_table(case, "grainVolume")
+    flow = function_object_table(case, "outflow")
     last = latest_time(case)
     alpha = read_field(case, "alpha.granular", last)
     finite = all(
@@ -307,15 +297,4 @@ def silo_box(
         alpha_max=float(alpha.max()),
         finite=finite,
         case=case,
-        params=params,
     )
-
-
-def _function_object_table(case: Path, name: str) -> NDArray[np.float64]:
-    """A function object's .dat table(s) over all restarts, in time order."""
-    files = sorted((Path(case) / "postProcessing" / name).rglob("*.dat"))
-    if not files:
-        raise FileNotFoundError(f"{case}/postProcessing/{name} has no .dat table")
-    rows = np.concatenate([np.atleast_2d(np.loadtxt(f, comments="#")) for f in files])
-    order = np.argsort(rows[:, 0], kind="stable")
-    return rows[order]
