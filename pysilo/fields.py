@@ -61,32 +61,28 @@ def write_internal_field(case: Path, name: str, time: str, values: NDArray[np.fl
 
 
 def cell_centres(case: Path) -> NDArray[np.float64]:
-    """Cell centres, shape (cells, 3), written once by `postProcess`."""
-    case = Path(case)
-    path = case / "constant" / "C"
-    if not path.is_file():
-        foam.run(
-            ["postProcess", "-func", "writeCellCentres", "-time", "0", "-noFunctionObjects"],
-            case,
-            log_name="writeCellCentres",
-        )
-        (case / "0" / "C").replace(path)
-        for extra in ("Cx", "Cy", "Cz"):
-            (case / "0" / extra).unlink(missing_ok=True)
-    return np.asarray(FoamFieldFile(path).internal_field, dtype=float)
+    """Cell centres, shape (cells, 3)."""
+    return _mesh_field(case, "writeCellCentres", "C", extras=("Cx", "Cy", "Cz"))
 
 
 def cell_volumes(case: Path) -> NDArray[np.float64]:
-    """Cell volumes, shape (cells,), written once by `postProcess`."""
+    """Cell volumes, shape (cells,)."""
+    return _mesh_field(case, "writeCellVolumes", "V")
+
+
+def _mesh_field(case: Path, function: str, name: str, extras: tuple[str, ...] = ()) -> NDArray[np.float64]:
+    """A geometric field written once by `postProcess -func function`, kept in constant/."""
     case = Path(case)
-    path = case / "constant" / "V"
+    path = case / "constant" / name
     if not path.is_file():
         foam.run(
-            ["postProcess", "-func", "writeCellVolumes", "-time", "0", "-noFunctionObjects"],
+            ["postProcess", "-func", function, "-time", "0", "-noFunctionObjects"],
             case,
-            log_name="writeCellVolumes",
+            log_name=function,
         )
-        (case / "0" / "V").replace(path)
+        (case / "0" / name).replace(path)
+        for extra in extras:
+            (case / "0" / extra).unlink(missing_ok=True)
     return np.asarray(FoamFieldFile(path).internal_field, dtype=float)
 
 
