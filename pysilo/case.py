@@ -22,7 +22,7 @@ def case_values(config: RunConfig) -> dict[str, object]:
     top = float(mesh["height"])  # type: ignore[arg-type]
     fill = config.scene.silo.fill_height
     return {
-        **transport_values(params, config.eta_air),
+        **transport_values(params, config.eta_air, model=config.model),
         **config.numerics.values(),
         **mesh,
         "solver": "granularInterFoam",

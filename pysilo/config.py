@@ -24,16 +24,13 @@ import yaml
 from .geometry import GeometryError, Insert, Scene, Silo
 from .mesh import MeshSettings, mesh_values
 from .rheology import MuIParameters
-from .numerics import ETA_AIR, Numerics
+from .numerics import ETA_AIR, MODELS, Numerics
 
 #: The default numerics of silo runs: stock interFoam's stable settings with
 #: mu(I) (../shared/notes/expected-behaviour.md); the coupling issue revisits them.
 SILO_NUMERICS = Numerics(momentum_predictor=False, max_co=0.5, max_alpha_co=0.5, max_delta_t=0.02)
 
 
-#: Rheology models a run can use; the extensions (dilatancy, nonlocal, both)
-#: join when the solver has them.
-MODELS = ("base",)
 
 
 class ConfigError(ValueError):
@@ -69,8 +66,17 @@ class RunConfig:
             value = getattr(self.rheology, name)
             if not isinstance(value, (int, float)) or value <= 0:
                 raise ConfigError(f"rheology.{name} = {value!r} must be a positive number")
-        if self.rheology.phi_max > 1:
-            raise ConfigError(f"rheology.phi_max = {self.rheology.phi_max} must be at most 1")
+        r = self.rheology
+        if r.phi_max > 1:
+            raise ConfigError(f"rheology.phi_max = {r.phi_max} must be at most 1")
+        if not isinstance(r.phi_min, (int, float)) or not 0 < r.phi_min <= r.phi_max:
+            raise ConfigError(
+                f"rheology.phi_min = {r.phi_min!r} must be in (0, phi_max = {r.phi_max}]"
+            )
+        for name in ("phi_grad", "A", "g_insert"):
+            value = getattr(r, name)
+            if not isinstance(value, (int, float)) or value < 0:
+                raise ConfigError(f"rheology.{name} = {value!r} must be a number >= 0")
         for name in ("max_co", "max_alpha_co", "max_delta_t", "delta_t"):
             value = getattr(self.numerics, name)
             if not isinstance(value, (int, float)) or value <= 0:

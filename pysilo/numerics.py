@@ -39,15 +39,33 @@ class Numerics:
         }
 
 
+#: The rheology models (SPEC 3 to 5) and what each switches on.
+MODELS = ("base", "dilatancy", "nonlocal", "both")
+
+
 def transport_values(
     params: MuIParameters,
     eta_air: float = ETA_AIR,
     granular_model: str = "muI",
     nu_granular: float | None = None,
+    model: str = "base",
 ) -> dict[str, object]:
-    """Template values of constant/transportProperties."""
+    """Template values of constant/transportProperties (and 0/fluidity)."""
+    if model not in MODELS:
+        raise ValueError(f"model = {model!r} is unknown; allowed: {', '.join(MODELS)}")
+    nonlocal_model = model in ("nonlocal", "both")
+    if nonlocal_model and granular_model == "muI":
+        granular_model = "muINonlocal"
     values: dict[str, object] = {
+        "model": model,
         "granular_model": granular_model,
+        "nonlocal": nonlocal_model,
+        "dilatancy": model in ("dilatancy", "both"),
+        "phi_max": params.phi_max,
+        "phi_min": params.phi_min,
+        "phi_grad": params.phi_grad,
+        "A": params.A,
+        "g_insert": params.g_insert,
         "mu_s": params.mu_s,
         "dmu": params.dmu,
         "I_0": params.I_0,
@@ -60,7 +78,7 @@ def transport_values(
         "rho_air": params.rho_air,
         "nu_air": eta_air / params.rho_air,
     }
-    if granular_model != "muI":
+    if granular_model not in ("muI", "muINonlocal"):
         if nu_granular is None:
             raise ValueError("nu_granular is needed when granular_model is not muI")
         values["nu_granular"] = nu_granular

@@ -56,7 +56,13 @@ class FlowRate:
 
 
 def grain_mass_history(case: Path, rho_granular: float) -> tuple[NDArray, NDArray]:
-    """(t, M(t)) from the grainVolume function object, over all restarts."""
+    """(t, M(t)) over all restarts: the grainMass function object where the
+    bulk density varies (dilatancy), else grainVolume times `rho_granular`."""
+    try:
+        rows = function_object_table(case, "grainMass")
+        return rows[:, 0], rows[:, 1]
+    except FileNotFoundError:
+        pass
     try:
         rows = function_object_table(case, "grainVolume")
     except FileNotFoundError as exc:

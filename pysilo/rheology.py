@@ -14,7 +14,12 @@ from numpy.typing import ArrayLike, NDArray
 
 @dataclass(frozen=True)
 class MuIParameters:
-    """Coefficients of the base model (defaults: SPEC 3)."""
+    """Coefficients of the rheology (defaults: SPEC 3).
+
+    phi_min and phi_grad are the pseudo-dilatancy's (SPEC 4), A and
+    g_insert (the insert's fixed fluidity) the nonlocal model's (SPEC 5);
+    the base model ignores them.
+    """
 
     mu_s: float = 0.62
     dmu: float = 0.48
@@ -26,6 +31,10 @@ class MuIParameters:
     gamma_dot_min: float = 1e-8
     phi_max: float = 0.6
     rho_air: float = 1.7e-3
+    phi_min: float = 0.2
+    phi_grad: float = 0.2
+    A: float = 0.5
+    g_insert: float = 1e-3
 
     @property
     def rho_bulk(self) -> float:

@@ -3,6 +3,8 @@
 Templates are OpenFOAM files with Jinja2 placeholders (`{{ name }}`,
 `{% if %}`), which never clash with OpenFOAM's own `$macro` syntax. Every
 placeholder must be given: a missing one is an error, not an empty string.
+A file that renders to nothing but white space is left out of the case, so a
+template file can exist only for the models that need it (0.orig/fluidity).
 """
 
 from __future__ import annotations
@@ -50,11 +52,13 @@ def render_case(
     )
     for relative, path in sorted(files.items()):
         target = case / relative
-        target.parent.mkdir(parents=True, exist_ok=True)
         try:
             text = env.from_string(path.read_text()).render(**values)
         except jinja2.UndefinedError as exc:
             raise KeyError(f"template {path}: {exc.message}") from exc
+        if not text.strip():
+            continue
+        target.parent.mkdir(parents=True, exist_ok=True)
         target.write_text(text)
         shutil.copymode(path, target)
     return case

@@ -11,9 +11,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from foamlib import FoamFile
 from numpy.typing import NDArray
 
-from . import foam, rheology
+from . import fluidity, foam, rheology
 from .case import prepare, write_case
 from .config import RunConfig
 from .fields import (
@@ -67,13 +68,17 @@ def incline(
     initial_shear_rate: float = 0.1,
     length: float = 500.0,
     eta_air: float = ETA_AIR,
+    model: str = "base",
 ) -> InclineResult:
-    """Steady flow of a layer down a rough incline, against Bagnold's profile.
+    """Steady flow of a layer down a rough incline, against Bagnold's profile
+    (base model) or the nonlocal model's boundary-value solution (nonlocal).
 
     The layer is periodic along the slope; gravity's normal part is `g`, its
     slope part a body force on the grains (see templates/incline). The free
     surface lies on a cell face, so it stays sharp.
     """
+    if model not in ("base", "nonlocal"):
+        raise ValueError(f"model = {model!r}: the incline compares base or nonlocal")
     dy = depth / cells_in_layer
     n_air = max(1, round(air_depth / dy))
     height = depth + n_air * dy
@@ -81,7 +86,7 @@ def incline(
     sin_theta = tan_theta * cos_theta
     write_interval = end_time / 10
     values = {
-        **transport_values(params, eta_air),
+        **transport_values(params, eta_air, model=model),
         **numerics.values(),
         "solver": solver,
         "libs": [],
@@ -114,9 +119,8 @@ def incline(
     before = read_field(case, "U", written[written.index(last) - 1])[:, 0]
     in_layer = y < depth
     surface_pressure = params.rho_air * cos_theta * (height - depth)
-    u_exact = rheology.bagnold_velocity(
-        y[in_layer], tan_theta, depth, params, surface_pressure=surface_pressure
-    )
+    reference = fluidity.incline_velocity if model == "nonlocal" else rheology.bagnold_velocity
+    u_exact = reference(y[in_layer], tan_theta, depth, params, surface_pressure=surface_pressure)
     change = float(
         np.linalg.norm(u[in_layer] - before[in_layer]) / max(np.linalg.norm(u[in_layer]), 1e-300)
     )
@@ -201,6 +205,81 @@ def plane_shear(
     )
 
 
+# ----------------------------------------------------------- fluidity layer
+
+
+@dataclass
+class FluidityLayerResult:
+    y: NDArray[np.float64]
+    g: NDArray[np.float64]
+    """The solver's fluidity, per cell."""
+    gamma_dot: NDArray[np.float64]
+    """The shear rate the solver saw (exact: the run starts on it)."""
+    case: Path
+
+
+def fluidity_layer(
+    case: Path,
+    layer: fluidity.TwoZoneLayer,
+    cells: int,
+    params: MuIParameters = MuIParameters(),
+    base: str = "wall",
+) -> FluidityLayerResult:
+    """The nonlocal model's fluidity in a layer of prescribed shear (no gravity).
+
+    The flow is frozen (PIMPLE frozenFlow): U and p stay as set, and one step
+    solves the fluidity equation on them. The cells' velocities are chosen so
+    that the solver's Gauss gradient is exactly the prescribed piecewise shear
+    rate in every cell, sharp at the joint (a face), so the only error is the
+    fluidity equation's own. `base` is "wall" (g = 0) or "free" (g' = 0); the
+    top is free.
+    """
+    dy = layer.height / cells
+    if abs(layer.joint / dy - round(layer.joint / dy)) > 1e-9:
+        raise ValueError(f"joint = {layer.joint} must lie on a face (dy = {dy})")
+    faces = np.linspace(0.0, layer.height, cells + 1)
+    face_u = layer.shear_rate * np.clip(faces - layer.joint, 0.0, None)
+    cell_u = np.empty(cells)
+    cell_u[0] = 0.5 * (face_u[0] + face_u[1])
+    for j in range(cells - 1):  # linear interpolation gives the face values back
+        cell_u[j + 1] = 2 * face_u[j + 1] - cell_u[j]
+    fixed = "type fixedValue; value uniform 0;"
+    values = {
+        **transport_values(params, model="nonlocal"),
+        **Numerics(adjust_time_step=False, delta_t=0.01).values(),
+        "solver": "granularInterFoam",
+        "libs": [],
+        "height": layer.height,
+        "n_y": cells,
+        "gravity": (0.0, 0.0),
+        "h_ref": 0.0,
+        "lid_speed": float(face_u[-1]),
+        "p_ref_value": layer.pressure,
+        "frozen_flow": True,
+        "fluidity_base": fixed if base == "wall" else "type zeroGradient;",
+        "fluidity_lid": "type zeroGradient;",
+        "end_time": 0.01,
+        "write_interval": 1,
+        "write_control": "timeStep",
+    }
+    render_case(["common", "shear"], case, values)
+    prepare(case)
+    y = cell_centres(case)[:, 1]
+    order = np.argsort(y)
+    u0 = np.zeros((y.size, 3))
+    u0[order, 0] = cell_u
+    write_internal_field(case, "U", "0", u0)
+    solve(case)
+    last = latest_time(case)
+    gd = np.abs(np.diff(face_u)) / dy
+    return FluidityLayerResult(
+        y=y[order],
+        g=read_field(case, "fluidity", last)[order],
+        gamma_dot=gd,
+        case=case,
+    )
+
+
 # ------------------------------------------------------ collapsing column
 
 
@@ -270,19 +349,30 @@ def silo_box(
     params: MuIParameters = MuIParameters(),
     numerics: Numerics = Numerics(momentum_predictor=False, max_co=0.5, max_delta_t=0.02),
     solver: str = "granularInterFoam",
+    model: str = "base",
+    write_interval: float | None = None,
 ) -> SiloBoxResult:
-    """A flat-bottomed silo without insert discharging through its orifice."""
+    """A flat-bottomed silo without insert discharging through its orifice.
+
+    `write_interval` (simulated time) replaces the run's own, for looking at
+    the fields of the first steps."""
     config = RunConfig(
         scene=Scene(Silo(width, height, fill_height, orifice), Insert(shape="none")),
         mesh=MeshSettings(cells_across=cells_across),
         rheology=params,
         numerics=numerics,
         end_time=end_time,
+        model=model,
     )
     write_case(config, case)
+    if write_interval is not None:
+        FoamFile(case / "system" / "controlDict")["writeInterval"] = write_interval
     solve(case, solver)
 
-    volume = function_object_table(case, "grainVolume")
+    # With dilatancy the function objects already give mass, not volume
+    dilatant = model in ("dilatancy", "both")
+    density = 1.0 if dilatant else params.rho_bulk
+    volume = function_object_table(case, "grainMass" if dilatant else "grainVolume")
     flow = function_object_table(case, "outflow")
     last = latest_time(case)
     alpha = read_field(case, "alpha.granular", last)
@@ -291,8 +381,8 @@ def silo_box(
     )
     return SiloBoxResult(
         time=volume[:, 0],
-        grain_mass=volume[:, 1] * params.rho_bulk,
-        outflow=np.interp(volume[:, 0], flow[:, 0], flow[:, 1]) * params.rho_bulk,
+        grain_mass=volume[:, 1] * density,
+        outflow=np.interp(volume[:, 0], flow[:, 0], flow[:, 1]) * density,
         alpha_min=float(alpha.min()),
         alpha_max=float(alpha.max()),
         finite=finite,

@@ -4,7 +4,7 @@
     (
         fvm::ddt(rho, U) + fvm::div(rhoPhi, U)
       + MRF.DDt(rho, U)
-      + turbulence->divDevRhoReff(rho, U)
+      + turbulence->divDevRhoReff(dilatancy.stressDensity(rho), U)
      ==
         fvOptions(rho, U)
     );

@@ -140,5 +140,8 @@ surfaceScalarField alphaPhiUn
     dimensionedScalar(phi.dimensions(), Zero)
 );
 
+// granular: off unless transportProperties has dilatancy { active yes; }
+granular::pseudoDilatancy dilatancy(mixture, U, phi);
+
 #include "createMRF.H"
 #include "createFvOptions.H"

@@ -40,9 +40,10 @@ Description
     Differences from interFoam v1912:
     - the viscosity is corrected once more after p exists (createFields.H),
       so that a pressure-dependent viscosity is right from the first step;
-    - the granular extensions plug in at the places marked "granular:"
-      (the dilatancy source through alphaSuSp.H and pEqn.H, the fluidity
-      equation after mixture.correct()).
+    - the granular extensions plug in at the places marked "granular:":
+      pseudo-dilatancy (pseudoDilatancy.H) through alphaSuSp.H, pEqn.H and
+      the density, and the nonlocal fluidity, a viscosity model of the
+      muIViscosity library (muINonlocal) solved in mixture.correct().
 
 \*---------------------------------------------------------------------------*/
 
@@ -59,6 +60,7 @@ Description
 #include "fvOptions.H"
 #include "CorrectPhi.H"
 #include "fvcSmooth.H"
+#include "pseudoDilatancy.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -159,12 +161,29 @@ int main(int argc, char *argv[])
             }
 
             #include "alphaControls.H"
-            #include "alphaEqnSubCycle.H"
 
+            // granular: with dilatancy the phase fraction takes its expansion
+            // source (alphaSuSp.H) and rho follows the packing; off, this is
+            // interFoam's own code
+            if (dilatancy.active())
+            {
+                dilatancy.correct();
+
+                #define GRANULAR_DILATANCY
+                #include "alphaEqnSubCycle.H"
+                #undef GRANULAR_DILATANCY
+
+                dilatancy.correctDensity(rho, rhoPhi);
+            }
+            else
+            {
+                #include "alphaEqnSubCycle.H"
+            }
+
+            // granular: the nonlocal fluidity equation, when the granular
+            // phase's model is muINonlocal, is solved in here, between the
+            // phase fraction and the momentum equation
             mixture.correct();
-
-            // granular: the nonlocal fluidity equation is solved here,
-            // between the viscosity update and the momentum equation.
 
             if (pimple.frozenFlow())
             {

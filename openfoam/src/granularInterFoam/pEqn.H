@@ -40,11 +40,16 @@
 
     while (pimple.correctNonOrthogonal())
     {
-        // granular: the dilatancy source div(U) enters the right-hand side
         fvScalarMatrix p_rghEqn
         (
             fvm::laplacian(rAUf, p_rgh) == fvc::div(phiHbyA)
         );
+
+        // granular: the dilatancy's div(U) = alpha1 s
+        if (dilatancy.active())
+        {
+            p_rghEqn += dilatancy.dilatation(p_rgh, rho*gh);
+        }
 
         p_rghEqn.setReference(pRefCell, getRefCellValue(p_rgh, pRefCell));
 

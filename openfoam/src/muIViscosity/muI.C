@@ -85,11 +85,26 @@ void Foam::viscosityModels::muI::readCoeffs()
 }
 
 
+const Foam::volScalarField* Foam::viscosityModels::muI::pressure() const
+{
+    return U_.db().findObject<volScalarField>(pName_);
+}
+
+
+Foam::tmp<Foam::volScalarField> Foam::viscosityModels::muI::eta
+(
+    const volScalarField& gammaDot,
+    const volScalarField& pPlus
+) const
+{
+    return law_.mu(gammaDot, pPlus)*pPlus/gammaDot;
+}
+
+
 Foam::tmp<Foam::volScalarField>
 Foam::viscosityModels::muI::calcNu() const
 {
-    const volScalarField* pPtr =
-        U_.db().findObject<volScalarField>(pName_);
+    const volScalarField* pPtr = pressure();
 
     if (!pPtr)
     {
@@ -108,9 +123,7 @@ Foam::viscosityModels::muI::calcNu() const
     );
     const volScalarField gammaDot(max(strainRate(), gammaDotMin_));
 
-    return
-        max(min(law_.mu(gammaDot, pPlus)*pPlus/gammaDot, etaMax_), etaMin_)
-       /rho_;
+    return max(min(eta(gammaDot, pPlus), etaMax_), etaMin_)/rho_;
 }
 
 
@@ -121,11 +134,12 @@ Foam::viscosityModels::muI::muI
     const word& name,
     const dictionary& viscosityProperties,
     const volVectorField& U,
-    const surfaceScalarField& phi
+    const surfaceScalarField& phi,
+    const word& coeffsName
 )
 :
     viscosityModel(name, viscosityProperties, U, phi),
-    muICoeffs_(viscosityProperties.optionalSubDict(typeName + "Coeffs")),
+    muICoeffs_(viscosityProperties.optionalSubDict(coeffsName)),
     law_(muICoeffs_),
     etaMax_("eta_max", dimDynamicViscosity, muICoeffs_),
     etaMin_("eta_min", dimDynamicViscosity, Zero),
@@ -151,6 +165,18 @@ Foam::viscosityModels::muI::muI
 }
 
 
+Foam::viscosityModels::muI::muI
+(
+    const word& name,
+    const dictionary& viscosityProperties,
+    const volVectorField& U,
+    const surfaceScalarField& phi
+)
+:
+    muI(name, viscosityProperties, U, phi, typeName + "Coeffs")
+{}
+
+
 // * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * * //
 
 bool Foam::viscosityModels::muI::read
@@ -160,7 +186,7 @@ bool Foam::viscosityModels::muI::read
 {
     viscosityModel::read(viscosityProperties);
 
-    muICoeffs_ = viscosityProperties.optionalSubDict(typeName + "Coeffs");
+    muICoeffs_ = viscosityProperties.optionalSubDict(type() + "Coeffs");
     law_.read(muICoeffs_);
     readCoeffs();
 

@@ -91,7 +91,9 @@ class muI
 :
     public viscosityModel
 {
-    // Private data
+protected:
+
+    // Protected data
 
         dictionary muICoeffs_;
 
@@ -106,13 +108,34 @@ class muI
         volScalarField nu_;
 
 
-    // Private Member Functions
+    // Protected Member Functions
 
         //- Read the coefficients other than the friction law's
         void readCoeffs();
 
+        //- The real pressure, or nullptr before the solver has made it
+        const volScalarField* pressure() const;
+
+        //- The granular viscosity eta from the bounded shear rate and p+,
+        //  before the eta_max and eta_min bounds
+        virtual tmp<volScalarField> eta
+        (
+            const volScalarField& gammaDot,
+            const volScalarField& pPlus
+        ) const;
+
         //- Calculate and return the laminar viscosity
         tmp<volScalarField> calcNu() const;
+
+        //- Construct with the name of the coefficients dictionary
+        muI
+        (
+            const word& name,
+            const dictionary& viscosityProperties,
+            const volVectorField& U,
+            const surfaceScalarField& phi,
+            const word& coeffsName
+        );
 
 
 public:

@@ -1,0 +1,302 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | OpenFOAM: The Open Source CFD Toolbox
+   \\    /   O peration     |
+    \\  /    A nd           | www.openfoam.com
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+    Copyright (C) 2026 pysilo developers
+-------------------------------------------------------------------------------
+License
+    This file is part of pysilo, built on OpenFOAM.
+
+    This is free software: you can redistribute it and/or modify it
+    under the terms of the GNU General Public License as published by
+    the Free Software Foundation, either version 3 of the License, or
+    (at your option) any later version.
+
+    It is distributed in the hope that it will be useful, but WITHOUT
+    ANY WARRANTY; without even the implied warranty of MERCHANTABILITY or
+    FITNESS FOR A PARTICULAR PURPOSE.  See the GNU General Public License
+    for more details.
+
+    You should have received a copy of the GNU General Public License
+    along with OpenFOAM.  If not, see <http://www.gnu.org/licenses/>.
+
+\*---------------------------------------------------------------------------*/
+
+#include "pseudoDilatancy.H"
+#include "muILaw.H"
+#include "fvc.H"
+#include "fvm.H"
+#include "upwind.H"
+#include "zeroGradientFvPatchFields.H"
+
+// * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * * //
+
+void Foam::granular::pseudoDilatancy::read(const dictionary& dict)
+{
+    active_ = dict.getOrDefault<bool>("active", false);
+
+    if (!active_)
+    {
+        return;
+    }
+
+    phiMax_ = dict.get<scalar>("phi_max");
+    phiMin_ = dict.get<scalar>("phi_min");
+    phiGrad_ = dict.get<scalar>("phi_grad");
+    pName_ = dict.getOrDefault<word>("p", "p");
+
+    if (phiMin_ <= 0 || phiMin_ > phiMax_ || phiMax_ > 1 || phiGrad_ < 0)
+    {
+        FatalIOErrorInFunction(dict)
+            << "dilatancy needs 0 < phi_min <= phi_max <= 1 and"
+            << " phi_grad >= 0; got phi_min " << phiMin_
+            << ", phi_max " << phiMax_ << ", phi_grad " << phiGrad_
+            << exit(FatalIOError);
+    }
+
+    const dictionary& phaseDict = mixture_.subDict(mixture_.phase1Name());
+    const word model(phaseDict.get<word>("transportModel"));
+    const dictionary& coeffs = phaseDict.optionalSubDict(model + "Coeffs");
+    const muILaw law(coeffs);
+    d_ = law.d();
+    rhoS_ = law.rhos();
+
+    // Base model recovered: the constant phase density is phi_max's
+    const scalar rho1 = mixture_.rho1().value();
+    const scalar rhoAir = mixture_.rho2().value();
+    const scalar expected = phiMax_*rhoS_.value() + (1 - phiMax_)*rhoAir;
+
+    if (mag(rho1 - expected) > 1e-6*expected)
+    {
+        FatalIOErrorInFunction(phaseDict)
+            << "with dilatancy the " << mixture_.phase1Name()
+            << " phase's rho must be phi_max rho_s + (1 - phi_max) rho_air = "
+            << expected << "; got " << rho1 << exit(FatalIOError);
+    }
+}
+
+
+void Foam::granular::pseudoDilatancy::allocate()
+{
+    const fvMesh& mesh = U_.mesh();
+    const word phase(mixture_.phase1Name());
+    const volScalarField& alpha1 = mixture_.alpha1();
+
+    auto field = [&](const word& name, IOobject::readOption r,
+                     IOobject::writeOption w, const dimensionedScalar& value)
+    {
+        return autoPtr<volScalarField>::New
+        (
+            IOobject(name, mesh.time().timeName(), mesh, r, w),
+            mesh,
+            value,
+            zeroGradientFvPatchScalarField::typeName
+        );
+    };
+
+    packing_ = field
+    (
+        "packing", IOobject::NO_READ, IOobject::AUTO_WRITE,
+        dimensionedScalar("phi_max", dimless, phiMax_)
+    );
+    rho1_ = field
+    (
+        "rho." + phase, IOobject::READ_IF_PRESENT, IOobject::AUTO_WRITE,
+        mixture_.rho1()
+    );
+    rho1_->oldTime();
+    alphaRho1_ = field
+    (
+        "alphaRho." + phase, IOobject::NO_READ, IOobject::NO_WRITE,
+        dimensionedScalar(dimDensity, Zero)
+    );
+    alphaRho1_() = alpha1*rho1_();
+    dilatation_ = field
+    (
+        "dilatation", IOobject::NO_READ, IOobject::AUTO_WRITE,
+        dimensionedScalar(dimless/dimTime, Zero)
+    );
+    dilatationPressureDerivative_ = field
+    (
+        "dilatationPressureDerivative", IOobject::NO_READ, IOobject::NO_WRITE,
+        dimensionedScalar(dimless/dimTime/dimPressure, Zero)
+    );
+    pStar_ = field
+    (
+        "pDilatancy", IOobject::NO_READ, IOobject::NO_WRITE,
+        dimensionedScalar(dimPressure, Zero)
+    );
+    alphaPhi1_ = autoPtr<surfaceScalarField>::New
+    (
+        IOobject
+        (
+            "alphaPhi." + phase, mesh.time().timeName(), mesh,
+            IOobject::NO_READ, IOobject::NO_WRITE
+        ),
+        mesh,
+        dimensionedScalar(dimVolume/dimTime, Zero)
+    );
+    stressDensity_ = field
+    (
+        "stressDensity", IOobject::NO_READ, IOobject::NO_WRITE,
+        mixture_.rho1()
+    );
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::granular::pseudoDilatancy::pseudoDilatancy
+(
+    const immiscibleIncompressibleTwoPhaseMixture& mixture,
+    const volVectorField& U,
+    const surfaceScalarField& phi
+)
+:
+    mixture_(mixture),
+    U_(U),
+    phi_(phi),
+    active_(false),
+    phiMax_(1),
+    phiMin_(1),
+    phiGrad_(0),
+    d_("d", dimLength, 1),
+    rhoS_("rho_s", dimDensity, 1),
+    pName_("p")
+{
+    read(mixture.subOrEmptyDict("dilatancy"));
+
+    if (active_)
+    {
+        Info<< "Pseudo-dilatancy: phi_max " << phiMax_ << ", phi_min "
+            << phiMin_ << ", phi_grad " << phiGrad_ << endl;
+        allocate();
+    }
+}
+
+
+// * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * * //
+
+void Foam::granular::pseudoDilatancy::correct()
+{
+    if (!active_)
+    {
+        return;
+    }
+
+    const fvMesh& mesh = U_.mesh();
+    const volScalarField& p = mesh.lookupObject<volScalarField>(pName_);
+
+    // A velocity scale far below any flow's, so that I is finite at p+ = 0
+    const dimensionedScalar pressureVelocityMin("uMin", dimVelocity, 1e-12);
+    const volScalarField gammaDot(sqrt(2.0)*mag(symm(fvc::grad(U_))));
+    const volScalarField I
+    (
+        gammaDot*d_
+       /max
+        (
+            sqrt(max(p, dimensionedScalar(dimPressure, Zero))/rhoS_),
+            pressureVelocityMin
+        )
+    );
+
+    volScalarField& packing = packing_();
+    volScalarField& rho1 = rho1_();
+
+    packing = max(phiMax_ - phiGrad_*I, dimensionedScalar("phi_min", dimless, phiMin_));
+    packing.correctBoundaryConditions();
+
+    const dimensionedScalar densityContrast(rhoS_ - mixture_.rho2());
+    rho1 = mixture_.rho2() + packing*densityContrast;
+    rho1.correctBoundaryConditions();
+
+    // Only the grains carry the grains' density: the advection is by the
+    // phase's own flux, so the air's (meaningless) rho_1 never enters
+    const volScalarField& alpha1 = mixture_.alpha1();
+    const surfaceScalarField& alphaPhi1 = alphaPhi1_();
+
+    dilatation_() =
+       -(
+            alpha1*fvc::ddt(rho1)
+          + fvc::div(alphaPhi1, rho1, "div(phi,rho.granular)")
+          - fvc::div(alphaPhi1)*rho1
+        )/rho1;
+
+    // d(dilatation)/dp through d(rho_1)/dt: packing grows with p as
+    // d(phi)/dp = phi_grad I/(2 p) where it is not clipped. The pressure
+    // equation takes it implicitly, as a compressible solver its psi; an
+    // explicit dilatation makes the impulsive pressure of a sudden expansion
+    // feed back on I and diverge within a few steps.
+    const volScalarField::Internal& pInt = p();
+    const scalarField& Ic = I.primitiveField();
+    scalarField& dSdp = dilatationPressureDerivative_().primitiveFieldRef();
+    const scalar rDeltaT = 1/mesh.time().deltaTValue();
+
+    forAll(dSdp, celli)
+    {
+        const scalar phiEq = phiMax_ - phiGrad_*Ic[celli];
+        const bool unclipped = phiEq > phiMin_ && pInt[celli] > SMALL;
+
+        dSdp[celli] =
+            unclipped
+          ? -alpha1[celli]/rho1[celli]*densityContrast.value()*rDeltaT
+           *phiGrad_*Ic[celli]/(2*pInt[celli])
+          : 0;
+    }
+
+    pStar_() = p;
+}
+
+
+Foam::tmp<Foam::fvScalarMatrix> Foam::granular::pseudoDilatancy::dilatation
+(
+    volScalarField& p_rgh,
+    const volScalarField& rhoGh
+) const
+{
+    // S(p) = S* + dS/dp (p - p*), p = p_rgh + rho gh
+    const volScalarField::Internal& dSdp = dilatationPressureDerivative_()();
+
+    return
+        fvm::Sp(dSdp, p_rgh)
+      + dilatation_()() + dSdp*(rhoGh() - pStar_()());
+}
+
+
+void Foam::granular::pseudoDilatancy::correctDensity
+(
+    volScalarField& rho,
+    surfaceScalarField& rhoPhi
+)
+{
+    if (!active_)
+    {
+        return;
+    }
+
+    const volScalarField& alpha1 = mixture_.alpha1();
+    const volScalarField& alpha2 = mixture_.alpha2();
+    const dimensionedScalar& rho1c = mixture_.rho1();
+    const dimensionedScalar& rho2 = mixture_.rho2();
+    const volScalarField& rho1 = rho1_();
+
+    // The phase-1 volume flux that interFoam's rhoPhi was built from
+    surfaceScalarField& alphaPhi1 = alphaPhi1_();
+    alphaPhi1 = (rhoPhi - phi_*rho2)/(rho1c - rho2);
+
+    rhoPhi =
+        alphaPhi1*(upwind<scalar>(U_.mesh(), phi_).interpolate(rho1) - rho2)
+      + phi_*rho2;
+
+    rho == alpha1*rho1 + alpha2*rho2;
+    alphaRho1_() = alpha1*rho1;
+
+    const volScalarField limitedAlpha1(min(max(alpha1, scalar(0)), scalar(1)));
+    stressDensity_() = limitedAlpha1*rho1c + (scalar(1) - limitedAlpha1)*rho2;
+}
+
+
+// ************************************************************************* //

@@ -1,0 +1,192 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | OpenFOAM: The Open Source CFD Toolbox
+   \\    /   O peration     |
+    \\  /    A nd           | www.openfoam.com
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+    Copyright (C) 2026 pysilo developers
+-------------------------------------------------------------------------------
+License
+    This file is part of pysilo, built on OpenFOAM.
+
+    This is free software: you can redistribute it and/or modify it
+    under the terms of the GNU General Public License as published by
+    the Free Software Foundation, either version 3 of the License, or
+    (at your option) any later version.
+
+    It is distributed in the hope that it will be useful, but WITHOUT
+    ANY WARRANTY; without even the implied warranty of MERCHANTABILITY or
+    FITNESS FOR A PARTICULAR PURPOSE.  See the GNU General Public License
+    for more details.
+
+    You should have received a copy of the GNU General Public License
+    along with OpenFOAM.  If not, see <http://www.gnu.org/licenses/>.
+
+Class
+    Foam::granular::pseudoDilatancy
+
+Description
+    Pseudo-dilatancy of the granular phase: its packing fraction follows the
+    inertial number, and its bulk density follows the packing,
+
+        phi   = max(phi_max - phi_grad I, phi_min)
+        rho_1 = phi rho_s + (1 - phi) rho_air
+
+    Mass conservation of the phase, d(alpha rho_1)/dt + div(alpha rho_1 u)
+    = 0, with an incompressible air, gives
+
+        div(u)       = alpha s,                 s = -(1/rho_1) D(rho_1)/Dt
+        D(alpha)/Dt  = alpha (1 - alpha) s
+
+    The first is the pressure equation's source (pEqn.H), the second the
+    phase fraction's (alphaSuSp.H, split into implicit and explicit parts
+    as compressibleInterFoam does, so that alpha stays bounded). s is
+    evaluated explicitly, once per outer corrector, from the U and p of the
+    previous corrector, in the conservative form
+        alpha D(rho_1)/Dt = alpha d(rho_1)/dt
+                          + div(alphaPhi rho_1) - rho_1 div(alphaPhi)
+    with the phase's own volume flux alphaPhi (upwind): only the grains
+    carry rho_1, so the air's meaningless value never enters.
+
+    The mixture's viscosity is a kinematic nu divided by the phase's
+    constant "rho", so the viscous stress is given the density the mixture
+    divided by (stressDensity) rather than the dilated rho.
+
+    Off unless transportProperties has
+    \verbatim
+    dilatancy
+    {
+        active      yes;
+        phi_max     0.6;
+        phi_min     0.2;
+        phi_grad    0.2;
+    }
+    \endverbatim
+    d and rho_s are the granular phase's own (its <transportModel>Coeffs),
+    whose "rho" must be phi_max rho_s + (1 - phi_max) rho_air. When off,
+    nothing is allocated and the solver runs interFoam's own code.
+
+    Fields: "packing" (phi), "rho.<phase>" (rho_1, read on restart) and
+    "alphaRho.<phase>" (alpha rho_1, the grains' mass per volume that the
+    function objects integrate).
+
+SourceFiles
+    pseudoDilatancy.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef pseudoDilatancy_H
+#define pseudoDilatancy_H
+
+#include "volFields.H"
+#include "surfaceFields.H"
+#include "immiscibleIncompressibleTwoPhaseMixture.H"
+#include "fvMatrices.H"
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace granular
+{
+
+/*---------------------------------------------------------------------------*\
+                       Class pseudoDilatancy Declaration
+\*---------------------------------------------------------------------------*/
+
+class pseudoDilatancy
+{
+    // Private data
+
+        const immiscibleIncompressibleTwoPhaseMixture& mixture_;
+        const volVectorField& U_;
+        const surfaceScalarField& phi_;
+
+        bool active_;
+        scalar phiMax_;
+        scalar phiMin_;
+        scalar phiGrad_;
+        dimensionedScalar d_;
+        dimensionedScalar rhoS_;
+        word pName_;
+
+        autoPtr<volScalarField> packing_;
+        autoPtr<volScalarField> rho1_;
+        autoPtr<volScalarField> alphaRho1_;
+        autoPtr<volScalarField> dilatation_;
+        autoPtr<volScalarField> dilatationPressureDerivative_;
+        autoPtr<volScalarField> pStar_;
+        autoPtr<surfaceScalarField> alphaPhi1_;
+        autoPtr<volScalarField> stressDensity_;
+
+
+    // Private Member Functions
+
+        void read(const dictionary& dict);
+
+        void allocate();
+
+
+public:
+
+    // Constructors
+
+        pseudoDilatancy
+        (
+            const immiscibleIncompressibleTwoPhaseMixture& mixture,
+            const volVectorField& U,
+            const surfaceScalarField& phi
+        );
+
+
+    // Member Functions
+
+        bool active() const
+        {
+            return active_;
+        }
+
+        //- Packing, rho_1 and s from the current U and p
+        void correct();
+
+        //- alpha s, the dilatation at the p of correct()
+        const volScalarField& dilatation() const
+        {
+            return dilatation_();
+        }
+
+        //- The pressure equation's source, div(u) = alpha s, linearised in
+        //  p_rgh about the p of correct()
+        tmp<fvScalarMatrix> dilatation
+        (
+            volScalarField& p_rgh,
+            const volScalarField& rhoGh
+        ) const;
+
+        //- After the phase fraction's transport: rho and the mass flux with
+        //  the dilated rho_1 (rhoPhi arrives with the constant one)
+        void correctDensity
+        (
+            volScalarField& rho,
+            surfaceScalarField& rhoPhi
+        );
+
+        //- rho for the viscous stress: rho itself when off
+        const volScalarField& stressDensity(const volScalarField& rho) const
+        {
+            return active_ ? stressDensity_() : rho;
+        }
+};
+
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+} // End namespace granular
+} // End namespace Foam
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+#endif
+
+// ************************************************************************* //

@@ -1,0 +1,198 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | OpenFOAM: The Open Source CFD Toolbox
+   \\    /   O peration     |
+    \\  /    A nd           | www.openfoam.com
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+    Copyright (C) 2026 pysilo developers
+-------------------------------------------------------------------------------
+License
+    This file is part of pysilo, built on OpenFOAM.
+
+    This is free software: you can redistribute it and/or modify it
+    under the terms of the GNU General Public License as published by
+    the Free Software Foundation, either version 3 of the License, or
+    (at your option) any later version.
+
+    It is distributed in the hope that it will be useful, but WITHOUT
+    ANY WARRANTY; without even the implied warranty of MERCHANTABILITY or
+    FITNESS FOR A PARTICULAR PURPOSE.  See the GNU General Public License
+    for more details.
+
+    You should have received a copy of the GNU General Public License
+    along with OpenFOAM.  If not, see <http://www.gnu.org/licenses/>.
+
+\*---------------------------------------------------------------------------*/
+
+#include "muINonlocal.H"
+#include "addToRunTimeSelectionTable.H"
+#include "surfaceFields.H"
+#include "fvm.H"
+#include "fvc.H"
+#include "midPoint.H"
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace viscosityModels
+{
+    defineTypeNameAndDebug(muINonlocal, 0);
+
+    addToRunTimeSelectionTable
+    (
+        viscosityModel,
+        muINonlocal,
+        dictionary
+    );
+}
+}
+
+
+// * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * * //
+
+void Foam::viscosityModels::muINonlocal::readNonlocalCoeffs()
+{
+    A_ = muICoeffs_.get<scalar>("A");
+    xiMin_ = dimensionedScalar
+    (
+        "xi_min", dimLength, muICoeffs_.getOrDefault<scalar>("xi_min", 1e-3)
+    );
+    alphaName_ = muICoeffs_.getOrDefault<word>("alpha", "alpha.granular");
+
+    if (A_ < 0 || xiMin_.value() <= 0)
+    {
+        FatalIOErrorInFunction(muICoeffs_)
+            << "muINonlocal needs A >= 0 and xi_min > 0; got A " << A_
+            << ", xi_min " << xiMin_.value() << exit(FatalIOError);
+    }
+}
+
+
+void Foam::viscosityModels::muINonlocal::correctFluidity()
+{
+    const volScalarField* pPtr = pressure();
+
+    if (!pPtr)
+    {
+        return;
+    }
+
+    const volScalarField pPlus
+    (
+        max(*pPtr, dimensionedScalar(dimPressure, Zero))
+    );
+    const volScalarField gammaDot(max(strainRate(), gammaDotMin_));
+    const volScalarField gLocal(gammaDot/law_.mu(gammaDot, pPlus));
+
+    if (A_ == 0)
+    {
+        // Local: the boundary conditions have nothing to act on, and the
+        // walls' faces keep their local viscosity too
+        g_ == gLocal;
+        return;
+    }
+
+    const fvMesh& mesh = U_.mesh();
+    const volScalarField& alpha =
+        mesh.lookupObject<volScalarField>(alphaName_);
+
+    const volScalarField granular(pos0(alpha - 0.5));
+
+    // A face carries fluidity only between two granular cells
+    const surfaceScalarField granularFaces
+    (
+        pos(midPoint<scalar>(mesh).interpolate(granular) - 0.75)
+    );
+
+    const dimensionedScalar kMax(1/sqr(xiMin_));
+    const volScalarField shear(gammaDot*law_.d());
+    const volScalarField k
+    (
+        law_.dmu()*shear
+       /max
+        (
+            law_.I0()*sqr(A_*law_.d())*sqrt(pPlus/law_.rhos()),
+            law_.dmu()*shear/kMax
+        )
+    );
+    const volScalarField coeff(granular*k + (scalar(1) - granular)*kMax);
+
+    fvScalarMatrix gEqn
+    (
+        fvm::Sp(coeff, g_)
+      - fvm::laplacian(granularFaces, g_, "laplacian(fluidity)")
+     ==
+        coeff*gLocal
+    );
+
+    gEqn.solve();
+}
+
+
+Foam::tmp<Foam::volScalarField> Foam::viscosityModels::muINonlocal::eta
+(
+    const volScalarField& gammaDot,
+    const volScalarField& pPlus
+) const
+{
+    // p+/g wherever that is below eta_max, without dividing by g -> 0
+    return pPlus/max(g_, pPlus/etaMax_ + dimensionedScalar("gSmall", g_.dimensions(), VSMALL));
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::viscosityModels::muINonlocal::muINonlocal
+(
+    const word& name,
+    const dictionary& viscosityProperties,
+    const volVectorField& U,
+    const surfaceScalarField& phi
+)
+:
+    muI(name, viscosityProperties, U, phi, typeName + "Coeffs"),
+    A_(0),
+    xiMin_("xi_min", dimLength, 1e-3),
+    alphaName_("alpha.granular"),
+    g_
+    (
+        IOobject
+        (
+            "fluidity",
+            U.time().timeName(),
+            U.db(),
+            IOobject::MUST_READ,
+            IOobject::AUTO_WRITE
+        ),
+        U.mesh()
+    )
+{
+    readNonlocalCoeffs();
+    correct();
+}
+
+
+// * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * * //
+
+void Foam::viscosityModels::muINonlocal::correct()
+{
+    correctFluidity();
+    muI::correct();
+}
+
+
+bool Foam::viscosityModels::muINonlocal::read
+(
+    const dictionary& viscosityProperties
+)
+{
+    muI::read(viscosityProperties);
+    readNonlocalCoeffs();
+
+    return true;
+}
+
+
+// ************************************************************************* //

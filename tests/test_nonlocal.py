@@ -1,0 +1,111 @@
+"""The nonlocal fluidity model (muINonlocal) against closed forms, a 1D
+boundary-value solution and the base model it must reduce to (SPEC 5, 8)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from pysilo import fluidity, validation
+from pysilo.fields import latest_time, read_field
+from pysilo.rheology import MuIParameters
+
+PARAMS = MuIParameters()
+
+
+def test_reference_formulas():
+    # xi^2 = A^2 d^2 (mu_s + dmu - mu)/(dmu (mu - mu_s)) with mu = mu(I) equals A^2 d^2 I_0/I
+    gd, p = 0.3, 2.0
+    I = gd / math.sqrt(p)
+    mu = PARAMS.mu_s + PARAMS.dmu * I / (PARAMS.I_0 + I)
+    xi2 = PARAMS.A**2 * (PARAMS.mu_s + PARAMS.dmu - mu) / (PARAMS.dmu * (mu - PARAMS.mu_s))
+    assert fluidity.inverse_xi_squared(gd, p, PARAMS) == pytest.approx(1 / xi2, rel=1e-12)
+    assert fluidity.local_fluidity(gd, p, PARAMS) == pytest.approx(gd / mu, rel=1e-12)
+    # where p+ -> 0 the cooperativity length stops at xi_min: the model is local
+    assert fluidity.inverse_xi_squared(gd, 0.0, PARAMS) == pytest.approx(1 / fluidity.XI_MIN**2)
+
+
+def test_uniform_shear_gives_the_local_fluidity(tmp_path, foam_env):
+    layer = fluidity.TwoZoneLayer(height=4.0, joint=0.0, shear_rate=0.5, pressure=2.0)
+    result = validation.fluidity_layer(tmp_path / "uniform", layer, cells=20, base="free")
+    local = fluidity.local_fluidity(0.5, 2.0, PARAMS)
+    np.testing.assert_allclose(result.g, local, rtol=1e-10)
+
+
+def test_two_zone_layer_matches_the_closed_form_at_second_order(tmp_path, foam_env):
+    # sheared above y = 2 (I = 1, xi = 0.39 d), at rest below, down to a wall
+    layer = fluidity.TwoZoneLayer(height=4.0, joint=2.0, shear_rate=1.0, pressure=1.0)
+    errors = {}
+    for cells in (20, 40, 80):
+        result = validation.fluidity_layer(tmp_path / f"n{cells}", layer, cells)
+        exact = fluidity.two_zone_fluidity(result.y, layer, PARAMS)
+        errors[cells] = float(np.linalg.norm(result.g - exact) / np.linalg.norm(exact))
+    print("two-zone fluidity, relative L2 error by cells:", errors)
+    assert errors[40] < 0.01
+    for coarse, fine in ((20, 40), (40, 80)):
+        order = math.log2(errors[coarse] / errors[fine])
+        assert 1.8 < order < 2.2, (coarse, fine, order)
+
+
+def test_incline_matches_the_boundary_value_solution(tmp_path, foam_env):
+    errors = {}
+    for cells in (40, 80):
+        result = validation.incline(
+            tmp_path / f"n{cells}", tan_theta=0.8, cells_in_layer=cells, model="nonlocal"
+        )
+        assert result.steady_change < 2e-3
+        errors[cells] = result.l2_error
+    print("nonlocal incline tan 0.8, relative L2 error against solve_bvp by cells:", errors)
+    assert errors[80] < 0.02
+    assert errors[80] < errors[40] / 2.5  # converging, near second order
+
+
+def test_A_zero_reproduces_the_base_model(tmp_path, foam_env):
+    # Compared after eight steps: round-off differences (1e-16) grow by about
+    # 1.5 per step at the onset of flow in either model alike, so that base
+    # against base with a round-off change is 15% apart by t = 1.
+    fields = {}
+    for model, params in (("base", PARAMS), ("nonlocal", MuIParameters(A=0.0))):
+        result = validation.silo_box(
+            tmp_path / model,
+            width=46.875,
+            height=60.9375,
+            fill_height=50.0,
+            cells_across=40,
+            end_time=0.02,
+            write_interval=0.0199,
+            params=params,
+            model=model,
+        )
+        last = latest_time(result.case)
+        fields[model] = {name: read_field(result.case, name, last) for name in ("U", "p", "alpha.granular")}
+    for name, base in fields["base"].items():
+        scale = np.abs(base).max()
+        assert scale > 0
+        difference = np.abs(fields["nonlocal"][name] - base).max() / scale
+        assert difference < 1e-9, (name, difference)
+
+
+def test_coarse_silo_runs_with_the_nonlocal_model(tmp_path, foam_env):
+    runs = {}
+    for model in ("base", "nonlocal"):
+        runs[model] = validation.silo_box(
+            tmp_path / model,
+            width=46.875,
+            height=60.9375,
+            fill_height=50.0,
+            cells_across=40,
+            end_time=30.0,
+            model=model,
+        )
+    nonlocal_run = runs["nonlocal"]
+    assert nonlocal_run.finite
+    assert -1e-6 <= nonlocal_run.alpha_min and nonlocal_run.alpha_max <= 1 + 1e-5
+    drained = {m: r.grain_mass[0] - r.grain_mass[-1] for m, r in runs.items()}
+    assert drained["nonlocal"] > 0
+    flowed = np.trapezoid(nonlocal_run.outflow, nonlocal_run.time)
+    np.testing.assert_allclose(flowed, drained["nonlocal"], rtol=0.01)
+    print(
+        "narrow silo to t = 30, mass drained: base %.4g, nonlocal %.4g, ratio %.4g"
+        % (drained["base"], drained["nonlocal"], drained["nonlocal"] / drained["base"])
+    )
