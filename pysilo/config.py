@@ -13,6 +13,7 @@ File form (YAML or TOML), every key optional:
 from __future__ import annotations
 
 import dataclasses
+import os
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -25,6 +26,10 @@ from .geometry import GeometryError, Insert, Scene, Silo
 from .mesh import MeshSettings, mesh_values
 from .rheology import MuIParameters
 from .numerics import ETA_AIR, MODELS, Numerics
+
+#: Models whose results are not yet trustworthy: refused unless asked for
+#: with PYSILO_EXPERIMENTAL=1 (the pseudo-dilatancy, docs/dilatancy.md).
+EXPERIMENTAL_MODELS = ("dilatancy", "both")
 
 #: The default numerics of silo runs: stock interFoam's stable settings with
 #: mu(I) (../shared/notes/expected-behaviour.md); the coupling issue revisits them.
@@ -57,6 +62,12 @@ class RunConfig:
         if self.model not in MODELS:
             raise ConfigError(
                 f"run.model = {self.model!r} is unknown; allowed: {', '.join(MODELS)}"
+            )
+        if self.model in EXPERIMENTAL_MODELS and os.environ.get("PYSILO_EXPERIMENTAL") != "1":
+            raise ConfigError(
+                f"run.model = {self.model!r} uses the pseudo-dilatancy, which does not yet give a "
+                "usable discharge (docs/dilatancy.md); allowed: base, nonlocal "
+                "(set PYSILO_EXPERIMENTAL=1 to run it anyway)"
             )
         for name in ("end_time", "eta_air"):
             value = getattr(self, name)

@@ -3,7 +3,9 @@
 #ifdef GRANULAR_DILATANCY
 
 // granular: D(alpha1)/Dt = alpha1 alpha2 s, split so that Sp <= 0 keeps alpha1
-// bounded (the compressibleInterFoam way); divU is the flux's own divergence
+// bounded (the compressibleInterFoam way); divU is the dilatation the pressure
+// equation imposes (where interFoam assumes 0), so that phi_grad = 0 is
+// interFoam's alpha equation
 volScalarField::Internal Sp
 (
     IOobject("Sp", runTime.timeName(), mesh),
@@ -19,13 +21,13 @@ volScalarField::Internal Su
 );
 
 {
-    // alpha1 s, the dilatation
-    const scalarField& a1s = dilatancy.dilatation().primitiveField();
+    // s in the bulk, 0 elsewhere
+    const scalarField& s = dilatancy.dilatation().primitiveField();
 
-    forAll(a1s, celli)
+    forAll(s, celli)
     {
         const scalar a1 = alpha1[celli];
-        const scalar dgdt = (1 - a1)*a1s[celli];
+        const scalar dgdt = a1*(1 - a1)*s[celli];
 
         if (dgdt > 0)
         {
@@ -39,7 +41,7 @@ volScalarField::Internal Su
     }
 }
 
-volScalarField::Internal divU(fvc::div(phiCN()));
+const volScalarField::Internal& divU = dilatancy.dilatation()();
 
 #else
 

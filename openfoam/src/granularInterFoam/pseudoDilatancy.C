@@ -47,6 +47,7 @@ void Foam::granular::pseudoDilatancy::read(const dictionary& dict)
     phiMin_ = dict.get<scalar>("phi_min");
     phiGrad_ = dict.get<scalar>("phi_grad");
     pName_ = dict.getOrDefault<word>("p", "p");
+    rateBound_ = dict.getOrDefault<scalar>("rate_bound", 0.2);
 
     if (phiMin_ <= 0 || phiMin_ > phiMax_ || phiMax_ > 1 || phiGrad_ < 0)
     {
@@ -113,7 +114,8 @@ void Foam::granular::pseudoDilatancy::allocate()
         "alphaRho." + phase, IOobject::NO_READ, IOobject::NO_WRITE,
         dimensionedScalar(dimDensity, Zero)
     );
-    alphaRho1_() = alpha1*rho1_();
+    alphaRho1_() = max(alpha1, scalar(0))*rho1_();
+    alphaRho1_->oldTime();
     dilatation_ = field
     (
         "dilatation", IOobject::NO_READ, IOobject::AUTO_WRITE,
@@ -128,16 +130,6 @@ void Foam::granular::pseudoDilatancy::allocate()
     (
         "pDilatancy", IOobject::NO_READ, IOobject::NO_WRITE,
         dimensionedScalar(dimPressure, Zero)
-    );
-    alphaPhi1_ = autoPtr<surfaceScalarField>::New
-    (
-        IOobject
-        (
-            "alphaPhi." + phase, mesh.time().timeName(), mesh,
-            IOobject::NO_READ, IOobject::NO_WRITE
-        ),
-        mesh,
-        dimensionedScalar(dimVolume/dimTime, Zero)
     );
     stressDensity_ = field
     (
@@ -163,6 +155,7 @@ Foam::granular::pseudoDilatancy::pseudoDilatancy
     phiMax_(1),
     phiMin_(1),
     phiGrad_(0),
+    rateBound_(0.2),
     d_("d", dimLength, 1),
     rhoS_("rho_s", dimDensity, 1),
     pName_("p")
@@ -203,46 +196,58 @@ void Foam::granular::pseudoDilatancy::correct()
         )
     );
 
-    volScalarField& packing = packing_();
-    volScalarField& rho1 = rho1_();
-
-    packing = max(phiMax_ - phiGrad_*I, dimensionedScalar("phi_min", dimless, phiMin_));
-    packing.correctBoundaryConditions();
-
+    // The packing, and bulk density, that the local I calls for
     const dimensionedScalar densityContrast(rhoS_ - mixture_.rho2());
-    rho1 = mixture_.rho2() + packing*densityContrast;
-    rho1.correctBoundaryConditions();
+    const volScalarField rho1Eq
+    (
+        mixture_.rho2()
+      + max
+        (
+            phiMax_ - phiGrad_*I,
+            dimensionedScalar("phi_min", dimless, phiMin_)
+        )*densityContrast
+    );
 
-    // Only the grains carry the grains' density: the advection is by the
-    // phase's own flux, so the air's (meaningless) rho_1 never enters
+    // The dilatation that takes each cell's grains from the density they
+    // arrived with (rho_1 at the old time, itself transported) to rho1Eq in
+    // this step: D(rho_1)/Dt = (rho1Eq - rho_1)/dt, bounded by the shear rate
+    // (a dilatancy angle of at most 45 degrees). The bound leaves steady flow
+    // alone, where u.grad(ln rho_1) is far below |gd|, and stops the start-up
+    // from dilating a cell within one step, whose impulsive pressure would
+    // feed back on I and diverge.
     const volScalarField& alpha1 = mixture_.alpha1();
-    const surfaceScalarField& alphaPhi1 = alphaPhi1_();
+    const volScalarField& rho1Old = rho1_->oldTime();
+    const dimensionedScalar deltaT(mesh.time().deltaT());
 
-    dilatation_() =
-       -(
-            alpha1*fvc::ddt(rho1)
-          + fvc::div(alphaPhi1, rho1, "div(phi,rho.granular)")
-          - fvc::div(alphaPhi1)*rho1
-        )/rho1;
+    // Only the bulk (alpha >= 0.5) dilates: an interface cell's shear rate
+    // is mostly the air's
+    const volScalarField bulk(pos0(alpha1 - 0.5));
+    volScalarField& dilatation = dilatation_();
+    dilatation = -bulk*(rho1Eq - rho1Old)/(rho1Old*deltaT);
+    const volScalarField rateBound(rateBound_*bulk*gammaDot);
+    dilatation = max(min(dilatation, rateBound), -rateBound);
 
-    // d(dilatation)/dp through d(rho_1)/dt: packing grows with p as
-    // d(phi)/dp = phi_grad I/(2 p) where it is not clipped. The pressure
-    // equation takes it implicitly, as a compressible solver its psi; an
-    // explicit dilatation makes the impulsive pressure of a sudden expansion
-    // feed back on I and diverge within a few steps.
+    // d(dilatation)/dp, through rho1Eq's packing, which grows with p as
+    // d(phi)/dp = phi_grad I/(2 p) where neither it nor the bound is
+    // clipping. The pressure equation takes it implicitly, as a compressible
+    // solver takes its psi.
     const volScalarField::Internal& pInt = p();
     const scalarField& Ic = I.primitiveField();
+    const scalarField& gd = gammaDot.primitiveField();
     scalarField& dSdp = dilatationPressureDerivative_().primitiveFieldRef();
-    const scalar rDeltaT = 1/mesh.time().deltaTValue();
+    const scalar rDeltaT = 1/deltaT.value();
 
     forAll(dSdp, celli)
     {
-        const scalar phiEq = phiMax_ - phiGrad_*Ic[celli];
-        const bool unclipped = phiEq > phiMin_ && pInt[celli] > SMALL;
+        const bool free =
+            alpha1[celli] >= 0.5
+         && phiMax_ - phiGrad_*Ic[celli] > phiMin_
+         && pInt[celli] > SMALL
+         && mag(dilatation[celli]) < rateBound_*gd[celli];
 
         dSdp[celli] =
-            unclipped
-          ? -alpha1[celli]/rho1[celli]*densityContrast.value()*rDeltaT
+            free
+          ? -1/rho1Old[celli]*densityContrast.value()*rDeltaT
            *phiGrad_*Ic[celli]/(2*pInt[celli])
           : 0;
     }
@@ -277,22 +282,50 @@ void Foam::granular::pseudoDilatancy::correctDensity
         return;
     }
 
+    const fvMesh& mesh = U_.mesh();
     const volScalarField& alpha1 = mixture_.alpha1();
     const volScalarField& alpha2 = mixture_.alpha2();
     const dimensionedScalar& rho1c = mixture_.rho1();
     const dimensionedScalar& rho2 = mixture_.rho2();
-    const volScalarField& rho1 = rho1_();
+    volScalarField& rho1 = rho1_();
+    volScalarField& alphaRho1 = alphaRho1_();
 
     // The phase-1 volume flux that interFoam's rhoPhi was built from
-    surfaceScalarField& alphaPhi1 = alphaPhi1_();
-    alphaPhi1 = (rhoPhi - phi_*rho2)/(rho1c - rho2);
+    const surfaceScalarField alphaPhi1((rhoPhi - phi_*rho2)/(rho1c - rho2));
 
-    rhoPhi =
-        alphaPhi1*(upwind<scalar>(U_.mesh(), phi_).interpolate(rho1) - rho2)
-      + phi_*rho2;
+    // The grains' mass, carried conservatively by that flux: exactly what
+    // leaves one cell enters the next, so grain mass is conserved
+    const surfaceScalarField rho1f
+    (
+        upwind<scalar>(mesh, alphaPhi1).interpolate(rho1_->oldTime())
+    );
+    alphaRho1 =
+        alphaRho1.oldTime()
+      - mesh.time().deltaT()*fvc::surfaceIntegrate(alphaPhi1*rho1f);
 
+    // rho_1 of the cells with grains in them; elsewhere it keeps its value
+    const scalar rhoMin = rho2.value() + phiMin_*(rhoS_ - rho2).value();
+    const scalar rhoMax = rho2.value() + phiMax_*(rhoS_ - rho2).value();
+    scalarField& r1 = rho1.primitiveFieldRef();
+    scalarField& ar1 = alphaRho1.primitiveFieldRef();
+
+    forAll(r1, celli)
+    {
+        const scalar a1 = alpha1[celli];
+
+        if (a1 > 1e-6)
+        {
+            r1[celli] = min(max(ar1[celli]/a1, rhoMin), rhoMax);
+        }
+        ar1[celli] = max(a1, scalar(0))*r1[celli];
+    }
+    rho1.correctBoundaryConditions();
+    alphaRho1.correctBoundaryConditions();
+
+    packing_() = (rho1 - rho2)/(rhoS_ - rho2);
+
+    rhoPhi = alphaPhi1*(rho1f - rho2) + phi_*rho2;
     rho == alpha1*rho1 + alpha2*rho2;
-    alphaRho1_() = alpha1*rho1;
 
     const volScalarField limitedAlpha1(min(max(alpha1, scalar(0)), scalar(1)));
     stressDensity_() = limitedAlpha1*rho1c + (scalar(1) - limitedAlpha1)*rho2;

@@ -33,6 +33,10 @@ Description
         phi   = max(phi_max - phi_grad I, phi_min)
         rho_1 = phi rho_s + (1 - phi) rho_air
 
+    EXPERIMENTAL: it does not yet give a usable silo discharge (the bulk
+    runs away to phi_min within the first 10 time units); docs/dilatancy.md
+    has what was tried and measured. pysilo only selects it on request.
+
     Mass conservation of the phase, d(alpha rho_1)/dt + div(alpha rho_1 u)
     = 0, with an incompressible air, gives
 
@@ -41,13 +45,17 @@ Description
 
     The first is the pressure equation's source (pEqn.H), the second the
     phase fraction's (alphaSuSp.H, split into implicit and explicit parts
-    as compressibleInterFoam does, so that alpha stays bounded). s is
-    evaluated explicitly, once per outer corrector, from the U and p of the
-    previous corrector, in the conservative form
-        alpha D(rho_1)/Dt = alpha d(rho_1)/dt
-                          + div(alphaPhi rho_1) - rho_1 div(alphaPhi)
-    with the phase's own volume flux alphaPhi (upwind): only the grains
-    carry rho_1, so the air's meaningless value never enters.
+    as compressibleInterFoam does, so that alpha stays bounded).
+
+    The grains' mass alpha rho_1 is carried by the phase's own MULES flux
+    (upwind rho_1), so it is conserved exactly up to the bounds on rho_1;
+    rho_1 = (alpha rho_1)/alpha. Each outer corrector sets the bulk's
+    dilatation (alpha >= 0.5; none in interface cells, whose shear rate is
+    the air's) so that the cells' grains reach the density the local I
+    calls for within the step, D(rho_1)/Dt = (rho_1(I) - rho_1)/dt,
+    bounded by rate_bound |gd| (a dilatancy angle; default 0.2), and linear
+    in p through d(rho_1(I))/dp, which the pressure equation takes
+    implicitly, as a compressible solver its psi.
 
     The mixture's viscosity is a kinematic nu divided by the phase's
     constant "rho", so the viscous stress is given the density the mixture
@@ -61,6 +69,7 @@ Description
         phi_max     0.6;
         phi_min     0.2;
         phi_grad    0.2;
+        rate_bound  0.2;    // optional
     }
     \endverbatim
     d and rho_s are the granular phase's own (its <transportModel>Coeffs),
@@ -107,6 +116,7 @@ class pseudoDilatancy
         scalar phiMax_;
         scalar phiMin_;
         scalar phiGrad_;
+        scalar rateBound_;
         dimensionedScalar d_;
         dimensionedScalar rhoS_;
         word pName_;
@@ -117,7 +127,6 @@ class pseudoDilatancy
         autoPtr<volScalarField> dilatation_;
         autoPtr<volScalarField> dilatationPressureDerivative_;
         autoPtr<volScalarField> pStar_;
-        autoPtr<surfaceScalarField> alphaPhi1_;
         autoPtr<volScalarField> stressDensity_;
 
 
