@@ -191,7 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
     post.set_defaults(run=_post)
 
     study = commands.add_parser("study", help="run a parameter study (a preset or a study file)")
-    study.add_argument("study", help="preset (shapes, sizes) or study file (.yaml)")
+    study.add_argument("study", help="preset (shapes, extensions, sizes) or study file (.yaml)")
     study.add_argument("--dir", help="study folder (default runs/study-NAME)")
     study.add_argument("--jobs", type=_positive(int, "--jobs"), help="cases at once (default: cores / --np)")
     study.add_argument("--np", type=_positive(int, "--np"), default=1, help="MPI ranks per case")

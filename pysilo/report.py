@@ -24,11 +24,11 @@ def build_report(directory: Path) -> Path:
     out = directory / "report"
     out.mkdir(parents=True, exist_ok=True)
     done = table[table.status == "completed"]
-    label = _label_column(table)
-    sections = [f"<h1>Study {html.escape(directory.name)}</h1>", _table_html(table)]
+    varying = _varying_parameters(table)
+    sections = [f"<h1>Study {html.escape(directory.name)}</h1>", _table_html(table, varying)]
 
     if not done.empty:
-        names = done[label].astype(str).tolist()
+        names = _labels(done, varying)
         fig, ax = plt.subplots(figsize=(6, 3.2))
         ax.bar(names, done.Q, yerr=done.Q_uncertainty, color="steelblue", capsize=3)
         ax.set_ylabel("Q / sqrt(g d^3)")
@@ -45,18 +45,29 @@ def build_report(directory: Path) -> Path:
         ax.legend()
         sections.append(_figure(fig, out / "static_fraction.png", "Static fraction per case"))
 
+        if "model" in done.columns and done.model.nunique() > 1:
+            sections.extend(_against_base(done, [v for v in varying if v != "run.model"], out))
+
         if {"insert.width", "insert.gap"} <= set(done.columns):
-            for column, title in (("Q", "Q"), ("static_fraction", "static fraction")):
-                grid = done.pivot_table(index="insert.gap", columns="insert.width", values=column)
-                fig, ax = plt.subplots(figsize=(5, 4))
-                shown = ax.pcolormesh(
-                    _edges(grid.columns.to_numpy(float)), _edges(grid.index.to_numpy(float)),
-                    grid.to_numpy(), shading="flat", cmap="viridis",
-                )
-                fig.colorbar(shown, ax=ax, label=title)
-                ax.set_xlabel("insert width W_i / d")
-                ax.set_ylabel("height above the base H_i / d")
-                sections.append(_figure(fig, out / f"map_{column}.png", f"{title} over insert width and height"))
+            models = sorted(done.model.unique()) if "model" in done.columns else [None]
+            for model in models:
+                subset = done if model is None else done[done.model == model]
+                suffix = "" if len(models) == 1 else f"_{model}"
+                for column, title in (("Q", "Q"), ("static_fraction", "static fraction")):
+                    grid = subset.pivot_table(index="insert.gap", columns="insert.width", values=column)
+                    fig, ax = plt.subplots(figsize=(5, 4))
+                    shown = ax.pcolormesh(
+                        _edges(grid.columns.to_numpy(float)), _edges(grid.index.to_numpy(float)),
+                        grid.to_numpy(), shading="flat", cmap="viridis",
+                    )
+                    fig.colorbar(shown, ax=ax, label=title)
+                    ax.set_xlabel("insert width W_i / d")
+                    ax.set_ylabel("height above the base H_i / d")
+                    which = "" if model is None else f", {model} model"
+                    sections.append(
+                        _figure(fig, out / f"map_{column}{suffix}.png",
+                                f"{title} over insert width and height{which}")
+                    )
 
         panels = []
         for _, row in done.iterrows():
@@ -87,18 +98,55 @@ def _edges(centres: np.ndarray) -> np.ndarray:
     return np.concatenate(([2 * centres[0] - mids[0]], mids, [2 * centres[-1] - mids[-1]]))
 
 
-def _label_column(table: pd.DataFrame) -> str:
-    varying = [
-        c for c in table.columns
-        if "." in c and table[c].astype(str).nunique() > 1
-    ]
-    return varying[0] if varying else "case"
+def _varying_parameters(table: pd.DataFrame) -> list[str]:
+    """The study's parameters (dotted keys) that take more than one value."""
+    return [c for c in table.columns if "." in c and table[c].astype(str).nunique() > 1]
 
 
-def _table_html(table: pd.DataFrame) -> str:
+def _labels(rows: pd.DataFrame, varying: list[str]) -> list[str]:
+    if not varying:
+        return rows.case.astype(str).tolist()
+    return [" ".join(str(row[v]) for v in varying) for _, row in rows.iterrows()]
+
+
+def _against_base(done: pd.DataFrame, others: list[str], out: Path) -> list[str]:
+    """Each extension's Q and static fraction against the base model's for the
+    same case, with the x = y line."""
+    base = done[done.model == "base"]
+    if base.empty:
+        return []
+    keys = others or ["case"]
+    sections = []
+    for column, title in (("Q", "Q"), ("static_fraction", "static fraction")):
+        fig, ax = plt.subplots(figsize=(4.5, 4.5))
+        reference = base.set_index(keys)[column]
+        values = [reference.to_numpy()]
+        for model in sorted(set(done.model) - {"base"}):
+            paired = done[done.model == model].set_index(keys)[column]
+            common = reference.index.intersection(paired.index)
+            if common.empty:
+                continue
+            ax.scatter(reference.loc[common], paired.loc[common], label=model, zorder=3)
+            values.append(paired.loc[common].to_numpy())
+        everything = np.concatenate(values)
+        top = float(np.nanmax(everything)) * 1.05 if everything.size else 1.0
+        ax.plot([0, top], [0, top], color="grey", lw=1, label="x = y")
+        ax.set_xlim(0, top)
+        ax.set_ylim(0, top)
+        ax.set_xlabel(f"{title}, base model")
+        ax.set_ylabel(f"{title}, extension")
+        ax.legend()
+        sections.append(
+            _figure(fig, out / f"extensions_{column}.png", f"{title} of each extension against the base model")
+        )
+    return sections
+
+
+def _table_html(table: pd.DataFrame, varying: list[str]) -> str:
     columns = [
-        c for c in ("case", "status", "Q", "Q_uncertainty", "static_fraction", "static_above_insert",
-                    "static_rest", "wall_time", "steps", "cells", "cells_across", "reason")
+        c for c in ("case", *varying, "status", "Q", "Q_uncertainty", "static_fraction",
+                    "static_above_insert", "static_rest", "wall_time", "steps", "cells",
+                    "cells_across", "reason")
         if c in table.columns
     ]
     body = table[columns].to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="")

@@ -28,25 +28,37 @@ import yaml
 from . import case as case_module
 from . import config as config_module
 from . import post, run
+from .config import EXPERIMENTAL_MODELS, MODELS
 
-#: A study's preset grids (SPEC 7). `sizes` is the base-model half of the
-#: size study; its nonlocal half and the `extensions` preset need the
-#: extended models.
-PRESETS: dict[str, dict[str, Any]] = {
-    "shapes": {
-        "base": {},
-        "grid": {
-            "insert.shape": ["none", "diamond", "square", "circle", "triangle_up", "triangle_down"]
+SHAPES = ["none", "diamond", "square", "circle", "triangle_up", "triangle_down"]
+
+
+def _extension_models() -> list[str]:
+    """The models of the extension study: the experimental ones only on request."""
+    experimental = os.environ.get("PYSILO_EXPERIMENTAL") == "1"
+    return [m for m in MODELS if experimental or m not in EXPERIMENTAL_MODELS]
+
+
+def preset(name: str) -> dict[str, Any]:
+    """A study's preset grid (SPEC 7). The extension study runs base and
+    nonlocal; dilatancy and both join with PYSILO_EXPERIMENTAL=1
+    (docs/dilatancy.md)."""
+    presets: dict[str, dict[str, Any]] = {
+        "shapes": {"base": {}, "grid": {"insert.shape": SHAPES}},
+        "extensions": {"base": {}, "grid": {"insert.shape": SHAPES, "run.model": _extension_models()}},
+        "sizes": {
+            "base": {"insert": {"shape": "diamond", "top": None}},
+            "grid": {
+                "insert.width": [4.6875, 9.375, 18.75, 28.125, 37.5],
+                "insert.gap": [2.34375, 9.375, 18.75, 28.125, 37.5],
+                "run.model": ["base", "nonlocal"],
+            },
         },
-    },
-    "sizes": {
-        "base": {"insert": {"shape": "diamond", "top": None}},
-        "grid": {
-            "insert.width": [4.6875, 9.375, 18.75, 28.125, 37.5],
-            "insert.gap": [2.34375, 9.375, 18.75, 28.125, 37.5],
-        },
-    },
-}
+    }
+    return presets[name]
+
+
+PRESET_NAMES = ("shapes", "extensions", "sizes")
 
 
 @dataclass(frozen=True)
@@ -88,14 +100,14 @@ class Study:
 
 def load_study(name_or_path: str, overrides: Mapping[str, Any] | None = None) -> Study:
     """A preset by name, or a study file: {name, base: {...}, grid: {key: [values]}}."""
-    if name_or_path in PRESETS:
-        preset = copy.deepcopy(PRESETS[name_or_path])
-        study = Study(name_or_path, preset["base"], preset["grid"])
+    if name_or_path in PRESET_NAMES:
+        grid = preset(name_or_path)
+        study = Study(name_or_path, grid["base"], grid["grid"])
     else:
         path = Path(name_or_path)
         if not path.is_file():
             raise config_module.ConfigError(
-                f"study {name_or_path!r} is neither a preset ({', '.join(PRESETS)}) nor a file"
+                f"study {name_or_path!r} is neither a preset ({', '.join(PRESET_NAMES)}) nor a file"
             )
         data = yaml.safe_load(path.read_text()) or {}
         unknown = set(data) - {"name", "base", "grid", "cases"}

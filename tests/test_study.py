@@ -99,7 +99,18 @@ def test_presets_expand():
         "none", "diamond", "square", "circle", "triangle_up", "triangle_down"
     ]
     sizes = study_module.load_study("sizes").cases()
-    assert len(sizes) == 25
+    assert len(sizes) == 50  # 5 widths x 5 gaps x base and nonlocal
+    assert {c.parameters["run.model"] for c in sizes} == {"base", "nonlocal"}
+    extensions = study_module.load_study("extensions").cases()
+    assert len(extensions) == 12
+    assert {c.parameters["run.model"] for c in extensions} == {"base", "nonlocal"}
+
+
+def test_extension_preset_takes_the_experimental_models_on_request(monkeypatch):
+    monkeypatch.setenv("PYSILO_EXPERIMENTAL", "1")
+    extensions = study_module.load_study("extensions").cases()
+    assert {c.parameters["run.model"] for c in extensions} == {"base", "dilatancy", "nonlocal", "both"}
+    assert len(extensions) == 24
 
 
 def test_sweep_on_a_dask_cluster(tmp_path, foam_env):
@@ -129,3 +140,39 @@ def test_report_maps_over_insert_width_and_height(tmp_path):
     page = build_report(tmp_path)
     for figure in ("map_Q.png", "map_static_fraction.png"):
         assert figure in page.read_text() and (page.parent / figure).stat().st_size > 5000
+
+
+def test_report_sets_each_extension_against_the_base_model(tmp_path):
+    from pysilo.report import build_report
+
+    shapes = ("none", "diamond", "circle")
+    rows = [
+        {"case": f"{s}-{m}", "insert.shape": s, "run.model": m, "model": m, "status": "completed",
+         "Q": (20.0 if m == "base" else 15.0) + i, "Q_uncertainty": 0.1,
+         "static_fraction": 0.02 if m == "base" else 0.1, "static_above_insert": 0.0,
+         "static_rest": 0.01, "wall_time": 1.0, "steps": 10, "cells": 100, "cells_across": 128}
+        for i, s in enumerate(shapes) for m in ("base", "nonlocal")
+    ]
+    pd.DataFrame(rows).to_parquet(tmp_path / "table.parquet")
+    page = build_report(tmp_path).read_text()
+    for figure in ("extensions_Q.png", "extensions_static_fraction.png"):
+        assert figure in page and (tmp_path / "report" / figure).stat().st_size > 5000
+    assert "<th>insert.shape</th>" in page and "<th>run.model</th>" in page
+
+
+def test_report_maps_each_model_of_the_size_study(tmp_path):
+    from pysilo.report import build_report
+
+    rows = [
+        {"case": f"w{w}-g{g}-{m}", "insert.width": w, "insert.gap": g, "run.model": m, "model": m,
+         "status": "completed", "Q": 20.0 + 0.1 * w - 0.01 * g, "Q_uncertainty": 0.1,
+         "static_fraction": 0.01 * w, "static_above_insert": 0.0, "static_rest": 0.01,
+         "wall_time": 1.0, "steps": 10, "cells": 100, "cells_across": 128}
+        for w in (5.0, 10.0, 20.0) for g in (2.0, 10.0, 20.0) for m in ("base", "nonlocal")
+    ]
+    pd.DataFrame(rows).to_parquet(tmp_path / "table.parquet")
+    page = build_report(tmp_path).read_text()
+    for model in ("base", "nonlocal"):
+        for column in ("Q", "static_fraction"):
+            figure = f"map_{column}_{model}.png"
+            assert figure in page and (tmp_path / "report" / figure).stat().st_size > 5000
