@@ -55,6 +55,8 @@ def _config(args: argparse.Namespace) -> config_module.RunConfig:
         data.setdefault("mesh", {})["cells_across"] = args.resolution
     if args.end_time is not None:
         data.setdefault("run", {})["end_time"] = args.end_time
+    if args.model is not None:
+        data.setdefault("run", {})["model"] = args.model
     for item in args.set or []:
         key, value = _parse_setting(item)
         section, _, name = key.partition(".")
@@ -164,6 +166,7 @@ def _add_case_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--shape", help="insert shape (overrides the file)")
     parser.add_argument("--resolution", type=int, help="cells across the silo (default 128)")
     parser.add_argument("--end-time", type=float, help="simulated end time")
+    parser.add_argument("--model", help="rheology: base | nonlocal (| dilatancy | both, experimental)")
     parser.add_argument(
         "--set", action="append", metavar="SECTION.NAME=VALUE",
         help="any configuration key, e.g. --set insert.gap=10 --set silo.fill_height=100",

@@ -15,6 +15,7 @@ from pysilo.cli import main
         (["mesh", "--set", "insert.width=-3"], "insert.width = -3 must be a positive number"),
         (["mesh", "--set", "silo.fill_height=60"], "sits above the fill"),
         (["mesh", "--set", "widthless"], "expected section.name=value"),
+        (["run", "--model", "magic"], "run.model = 'magic' is unknown"),
     ],
 )
 def test_bad_input_fails_before_anything_runs(tmp_path, capsys, argv, message):
