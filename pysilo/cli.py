@@ -110,9 +110,14 @@ def _run(args: argparse.Namespace) -> int:
         if not (folder / case_module.CONFIG_NAME).is_file():
             raise ConfigError(f"--resume: {folder} holds no pysilo case")
     else:
-        config = _config(args)
-        case_module.write_case(config, folder, force=args.force)
-    record = run_module.run_case(folder, ranks=args.np, resume=args.resume)
+        case_module.write_case(_config(args), folder, force=args.force)
+    config = config_module.load(folder / case_module.CONFIG_NAME)
+    record = run_module.run_case(
+        folder, ranks=args.np, resume=args.resume,
+        stop_when=post_module.convergence_watch(folder, config),
+    )
+    if record.status == "converged":
+        print(f"{folder}: Q converged within {config.stop_tolerance:g}; stopped at t = {record.reached_time:g}")
     if record.status == "interrupted":
         print(f"{folder}: interrupted at t = {record.reached_time:g}; continue with --resume")
         return 130

@@ -7,7 +7,7 @@ File form (YAML or TOML), every key optional:
     mesh:     {cells_across: 128, refinement: 1}
     rheology: {mu_s: 0.62, dmu: 0.48, I_0: 0.6, eta_max: 1800, phi_max: 0.6, ...}
     numerics: {momentum_predictor: false, max_co: 0.5, max_delta_t: 0.02, ...}
-    run:      {end_time: 80, eta_air: 0.001, model: base}
+    run:      {end_time: 80, eta_air: 0.001, model: base, stop_tolerance: 0}
 """
 
 from __future__ import annotations
@@ -51,6 +51,8 @@ class RunConfig:
     end_time: float = 80.0
     eta_air: float = ETA_AIR
     model: str = "base"
+    stop_tolerance: float = 0.0
+    """Stop once Q has converged within this relative tolerance (0: run to end_time)."""
 
     def validate(self) -> "RunConfig":
         try:
@@ -68,6 +70,10 @@ class RunConfig:
                 f"run.model = {self.model!r} uses the pseudo-dilatancy, which does not yet give a "
                 "usable discharge (docs/dilatancy.md); allowed: base, nonlocal "
                 "(set PYSILO_EXPERIMENTAL=1 to run it anyway)"
+            )
+        if not isinstance(self.stop_tolerance, (int, float)) or not 0 <= self.stop_tolerance < 1:
+            raise ConfigError(
+                f"run.stop_tolerance = {self.stop_tolerance!r} must be in [0, 1) (0: run to end_time)"
             )
         for name in ("end_time", "eta_air"):
             value = getattr(self, name)
@@ -104,7 +110,12 @@ class RunConfig:
             "mesh": dataclasses.asdict(self.mesh),
             "rheology": dataclasses.asdict(self.rheology),
             "numerics": dataclasses.asdict(self.numerics),
-            "run": {"end_time": self.end_time, "eta_air": self.eta_air, "model": self.model},
+            "run": {
+                "end_time": self.end_time,
+                "eta_air": self.eta_air,
+                "model": self.model,
+                "stop_tolerance": self.stop_tolerance,
+            },
         }
 
 
@@ -124,7 +135,7 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
     if insert_data.get("vertices") is not None:
         insert_data["vertices"] = tuple(tuple(float(c) for c in v) for v in insert_data["vertices"])
     run = dict(data.get("run", {}))
-    _check_keys("run", run, {"end_time", "eta_air", "model"})
+    _check_keys("run", run, {"end_time", "eta_air", "model", "stop_tolerance"})
     config = RunConfig(
         scene=Scene(
             silo=silo,
@@ -136,6 +147,7 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
         end_time=run.get("end_time", RunConfig.end_time),
         eta_air=run.get("eta_air", RunConfig.eta_air),
         model=run.get("model", RunConfig.model),
+        stop_tolerance=run.get("stop_tolerance", RunConfig.stop_tolerance),
     )
     return config.validate()
 

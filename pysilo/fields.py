@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 from pathlib import Path
 
 import numpy as np
@@ -95,7 +97,14 @@ def function_object_table(case: Path, name: str) -> NDArray[np.float64]:
     files = sorted((Path(case) / "postProcessing" / name).rglob("*.dat"))
     if not files:
         raise FileNotFoundError(f"{case}/postProcessing/{name} has no table: has the case run?")
-    rows = np.concatenate([np.atleast_2d(np.loadtxt(f, comments="#")) for f in files])
+    # a table the solver has only begun (its header, no row yet) is skipped
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="loadtxt: input contained no data")
+        tables = [np.loadtxt(f, comments="#", ndmin=2) for f in files]
+    tables = [rows for rows in tables if rows.size]
+    if not tables:
+        raise FileNotFoundError(f"{case}/postProcessing/{name} has no rows yet: has the case run?")
+    rows = np.concatenate(tables)
     rows = rows[np.argsort(rows[:, 0], kind="stable")]
     _, last = np.unique(rows[::-1, 0], return_index=True)
     return rows[::-1][last]

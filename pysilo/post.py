@@ -12,7 +12,7 @@ standard error and half the difference between the two halves' rates.
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import matplotlib
@@ -68,6 +68,51 @@ def grain_mass_history(case: Path, rho_granular: float) -> tuple[NDArray, NDArra
     except FileNotFoundError as exc:
         raise PostError(str(exc)) from exc
     return rows[:, 0], rows[:, 1] * rho_granular
+
+
+@dataclass
+class ConvergenceWatch:
+    """Answers, during a run, whether Q has converged: every `check_every`
+    time units it fits Q to the grain mass so far; converged once the fit's
+    window spans `min_window` and Q has moved by at most `tolerance` (relative)
+    since the last check, with an uncertainty within `tolerance` too."""
+
+    case: Path
+    rho_granular: float
+    phi_rho_s: float
+    tolerance: float
+    check_every: float = 5.0
+    min_window: float = 20.0
+    history: list[tuple[float, float]] = field(default_factory=list)
+    _next_check: float = 0.0
+
+    def __call__(self, t: float) -> bool:
+        if t < self._next_check:
+            return False
+        self._next_check = t + self.check_every
+        try:
+            q = flow_rate(*grain_mass_history(self.case, self.rho_granular), self.phi_rho_s)
+        except (PostError, ValueError, np.linalg.LinAlgError):
+            return False
+        if q.window[1] - q.window[0] < self.min_window:
+            return False
+        previous = self.history[-1][1] if self.history else None
+        self.history.append((t, q.Q))
+        return (
+            previous is not None
+            and abs(q.Q - previous) <= self.tolerance * abs(q.Q)
+            and q.uncertainty <= self.tolerance * abs(q.Q)
+        )
+
+
+def convergence_watch(case: Path, config: RunConfig) -> ConvergenceWatch | None:
+    """The watch a run's configuration asks for (run.stop_tolerance > 0), else None."""
+    if not config.stop_tolerance:
+        return None
+    params = config.rheology
+    return ConvergenceWatch(
+        Path(case), params.rho_bulk, params.phi_max * params.rho_s, config.stop_tolerance
+    )
 
 
 def flow_rate(

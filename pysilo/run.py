@@ -17,6 +17,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -46,7 +47,8 @@ class RunRecord:
     steps: int
     wall_time: float
     status: str
-    """'completed', 'interrupted' or 'diverged'."""
+    """'completed', 'converged' (stopped once Q had converged), 'interrupted'
+    or 'diverged'."""
 
     def to_dict(self) -> dict[str, object]:
         return asdict(self)
@@ -84,9 +86,14 @@ def run_case(
     limits: DivergenceLimits = DivergenceLimits(),
     stop_after: float | None = None,
     solver: str = "granularInterFoam",
+    stop_when: Callable[[float], bool] | None = None,
 ) -> RunRecord:
     """Run `solver` in `case` to its endTime; `stop_after` (wall seconds)
-    interrupts it as Ctrl-C would (for tests and time-boxed runs)."""
+    interrupts it as Ctrl-C would (for tests and time-boxed runs).
+
+    `stop_when(t)` is asked at every time step; when it answers True the
+    solver writes its current time and stops, and the run counts as
+    'converged' (post.ConvergenceWatch stops once Q has converged)."""
     case = Path(case)
     if not isinstance(ranks, int) or ranks < 1:
         raise ValueError(f"ranks = {ranks!r} must be a whole number >= 1")
@@ -122,6 +129,10 @@ def run_case(
                     reached = float(line.split()[2])
                     steps += 1
                     bar.update(reached)
+                    if stop_when is not None and stop_when(reached):
+                        status = "converged"
+                        _write_and_stop(proc, log)
+                        break
                 failure = failure or _diagnose(line, limits)
                 if failure:
                     _signal(proc, signal.SIGKILL)
@@ -131,14 +142,12 @@ def run_case(
                     raise KeyboardInterrupt
         except KeyboardInterrupt:
             status = "interrupted"
-            _signal(proc, WRITE_NOW_SIGNAL)
-            try:
-                for line in proc.stdout:  # let it write and stop
-                    log.write(line)
-                proc.wait(timeout=120)
-            except subprocess.TimeoutExpired:
-                _signal(proc, signal.SIGKILL)
+            _write_and_stop(proc, log)
         finally:
+            if proc.poll() is None and status not in ("interrupted", "converged"):
+                # an error of our own mid-run: the solver must not be left
+                # blocked on a full pipe
+                _signal(proc, signal.SIGKILL)
             proc.wait()
             bar.close()
     wall = time.perf_counter() - started
@@ -152,7 +161,7 @@ def run_case(
             f"last good time {last_good}; see {log_path}",
             case, last_good,
         )
-    if status == "completed" and proc.returncode != 0:
+    if status in ("completed", "converged") and proc.returncode != 0:
         tail = "\n".join(log_path.read_text(errors="replace").splitlines()[-15:])
         raise RunError(
             f"{case}: {solver} failed (exit {proc.returncode}) at t = {reached:g}; "
@@ -189,6 +198,17 @@ def _diagnose(line: str, limits: DivergenceLimits) -> str | None:
     if "sigFpe::sigHandler" in line or "Floating point exception (core dumped)" in line:
         return "floating point exception"
     return None
+
+
+def _write_and_stop(proc: subprocess.Popen, log) -> None:
+    """Make the solver write its current time and stop (stopAtWriteNowSignal)."""
+    _signal(proc, WRITE_NOW_SIGNAL)
+    try:
+        for line in proc.stdout:  # let it write and stop
+            log.write(line)
+        proc.wait(timeout=120)
+    except subprocess.TimeoutExpired:
+        _signal(proc, signal.SIGKILL)
 
 
 def _signal(proc: subprocess.Popen, sig: int) -> None:

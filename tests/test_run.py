@@ -1,5 +1,6 @@
 """The runner's divergence watch, failure reports and MPI runs."""
 
+import numpy as np
 import pytest
 
 from pysilo import case, config, post, run
@@ -67,3 +68,45 @@ def test_two_ranks_match_serial(tmp_path, foam_env):
     lost_serial, lost_parallel = m1[0] - m1[-1], m2[0] - m2[-1]
     assert lost_parallel == pytest.approx(lost_serial, rel=0.02)
     assert (parallel / "12").is_dir()  # reconstructed
+
+
+def test_run_stops_once_q_has_converged(tmp_path, foam_env):
+    narrow = {
+        "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+        "insert": {"shape": "none"},
+        "mesh": {"cells_across": 40},
+        "run": {"end_time": 70.0},
+    }
+    full = case.write_case(config.from_mapping(narrow), tmp_path / "full")
+    run.run_case(full, progress=False)
+    q_full = post.post_process(full)["flow_rate"]["Q"]
+
+    tolerance = 0.01
+    settings = {**narrow, "run": {**narrow["run"], "stop_tolerance": tolerance}}
+    folder = case.write_case(config.from_mapping(settings), tmp_path / "auto")
+    watch = post.convergence_watch(folder, config.load(folder / case.CONFIG_NAME))
+    record = run.run_case(folder, progress=False, stop_when=watch)
+    assert record.status == "converged"
+    assert record.reached_time < 0.8 * 70.0
+    q_auto = post.post_process(folder, cost=record.to_dict())["flow_rate"]["Q"]
+    print(f"auto-stop at t = {record.reached_time:.1f} of 70 ({record.steps} steps): "
+          f"Q {q_auto:.4f} against {q_full:.4f} run to the end ({q_auto / q_full - 1:+.2%})")
+    assert q_auto == pytest.approx(q_full, rel=2 * tolerance)
+
+
+def test_convergence_watch_needs_a_window_and_two_agreeing_fits(tmp_path):
+    table = tmp_path / "postProcessing" / "grainVolume" / "0"
+    table.mkdir(parents=True)
+    t = np.linspace(0.0, 60.0, 601)
+    volume = 1000.0 - 25.0 * np.clip(t - 5.0, 0.0, None)  # steady from t = 5
+    watch = post.ConvergenceWatch(tmp_path, rho_granular=1.0, phi_rho_s=1.0, tolerance=0.01)
+    answers = {}
+    for s in np.arange(5.0, 61.0, 5.0):  # the table as the run has written it by t = s
+        upto = t <= s
+        np.savetxt(table / "volFieldValue.dat", np.column_stack((t[upto], volume[upto])))
+        answers[float(s)] = watch(float(s))
+    # no answer before the fit's window (from t = 5.9, after the onset) spans
+    # 20 time units, at t = 30; then one more check for two fits to agree
+    assert not any(answers[s] for s in (5.0, 10.0, 15.0, 20.0, 25.0, 30.0))
+    assert answers[35.0] and answers[60.0]
+    assert watch.history[-1][1] == pytest.approx(25.0, rel=1e-6)
