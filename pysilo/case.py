@@ -77,4 +77,4 @@ def prepare(case: Path) -> None:
 
 
 def mesh_quality(config: RunConfig, case: Path) -> MeshQuality:
-    return check(Path(case), config.scene)
+    return check(Path(case), config.scene, half=config.mesh.half)

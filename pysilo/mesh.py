@@ -32,8 +32,12 @@ class MeshSettings:
     cells_across: int = 128
     refinement: int = 1
     """Levels of refinement next to the insert (each halves the cell size)."""
+    half: bool = False
+    """Mesh only the left half, with a symmetry plane on the axis (mirror-symmetric scenes)."""
 
     def validate(self) -> None:
+        if not isinstance(self.half, bool):
+            raise GeometryError(f"mesh.half = {self.half!r} must be true or false")
         if not isinstance(self.refinement, int) or not 0 <= self.refinement <= 4:
             raise GeometryError(
                 f"mesh.refinement = {self.refinement!r} must be a whole number from 0 to 4"
@@ -59,9 +63,18 @@ def mesh_values(scene: Scene, settings: MeshSettings) -> dict[str, object]:
             "split evenly between its two sides; choose a resolution of the other parity"
         )
     n_side //= 2
+    if settings.half:
+        _check_mirror_symmetric(scene)
+        if n_orifice % 2:
+            raise GeometryError(
+                f"mesh.half with resolution = {settings.cells_across}: the orifice's "
+                f"{n_orifice} cells do not split evenly at the axis; choose another resolution"
+            )
+        n_orifice //= 2
     n_y = round(silo.height / dx)
     values: dict[str, object] = {
         "width": silo.width,
+        "half": settings.half,
         "height": n_y * dx,
         "x1": n_side * dx,
         "x2": (n_side + n_orifice) * dx,
@@ -82,6 +95,28 @@ def mesh_values(scene: Scene, settings: MeshSettings) -> dict[str, object]:
                 "the base: the gap would not be resolved; raise insert.gap or the resolution"
             )
     return values
+
+
+def _check_mirror_symmetric(scene: Scene) -> None:
+    """The half domain needs a scene that is its own mirror image in the axis."""
+    if not scene.has_insert:
+        return
+    axis = scene.silo.axis
+    insert = scene.insert
+    if abs(insert.x - axis) > 1e-9 * scene.silo.width:
+        raise GeometryError(
+            f"mesh.half: insert.x = {insert.x:g} is off the axis x = {axis:g}; "
+            "only a scene symmetric about the axis can be halved"
+        )
+    outline = np.asarray(insert.outline(), float)
+    mirrored = outline.copy()
+    mirrored[:, 0] = 2 * axis - mirrored[:, 0]
+    distance = np.min(np.linalg.norm(outline[:, None, :] - mirrored[None, :, :], axis=2), axis=1)
+    if distance.max() > 1e-6 * max(insert.size()):
+        raise GeometryError(
+            f"mesh.half: the {insert.shape} insert is not symmetric about the axis; "
+            "only a scene symmetric about the axis can be halved"
+        )
 
 
 def write_insert_surface(scene: Scene, path: Path, thickness: float) -> Path:
@@ -126,8 +161,8 @@ class MeshQuality:
     """|meshed - exact| / exact insert area (0 without an insert)."""
 
 
-def check(case: Path, scene: Scene) -> MeshQuality:
-    """checkMesh's verdict and the insert's area as meshed."""
+def check(case: Path, scene: Scene, half: bool = False) -> MeshQuality:
+    """checkMesh's verdict and the insert's area as meshed (on the half mesh, its half)."""
     log = foam.run(["checkMesh", "-constant"], case, log_name="checkMesh")
     text = log.read_text()
     cells = int(re.search(r"^\s*cells:\s+(\d+)", text, re.M).group(1))
@@ -135,7 +170,7 @@ def check(case: Path, scene: Scene) -> MeshQuality:
     volumes = cell_volumes(case)
     width, height, thickness = _extent(case)
     hole = width * height - volumes.sum() / thickness
-    exact = scene.insert.exact_area()
+    exact = scene.insert.exact_area() * (0.5 if half else 1.0)
     error = abs(hole - exact) / exact if exact > 0 else abs(hole)
     return MeshQuality(
         cells=cells,

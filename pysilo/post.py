@@ -244,6 +244,8 @@ def post_process(case: Path, cost: dict[str, object] | None = None) -> dict[str,
     config = config_module.load(case / "pysilo.yaml")
     params = config.rheology
     t, mass = grain_mass_history(case, params.rho_bulk)
+    if config.mesh.half:
+        mass = 2.0 * mass  # the half domain holds half the grains
     q = flow_rate(t, mass, params.phi_max * params.rho_s)
     field_times = [ft for ft in complete_field_times(case) if float(ft) > 0]
     if not field_times:

@@ -59,3 +59,37 @@ def test_interrupted_run_resumes(tmp_path, foam_env):
     assert np.max(np.diff(t)) < 0.1
     # the mass is continuous across the restart
     assert np.max(np.abs(np.diff(mass))) < 0.05 * np.mean(np.abs(np.diff(mass))) + 1.0
+
+
+def test_half_domain_gives_the_full_domains_flow_rate(tmp_path, foam_env):
+    narrow = {
+        "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+        "insert": {"shape": "none"},
+        "mesh": {"cells_across": 40},
+        "run": {"end_time": 40.0},
+    }
+    results = {}
+    for name, half in (("full", False), ("half", True)):
+        settings = {**narrow, "mesh": {**narrow["mesh"], "half": half}}
+        folder = case.write_case(config.from_mapping(settings), tmp_path / name)
+        record = run.run_case(folder, progress=False)
+        results[name] = post.post_process(folder, cost=record.to_dict())
+    full, half = results["full"], results["half"]
+    assert half["cells"] * 2 == full["cells"]
+    print("half domain, narrow silo: Q %.4f against %.4f (%+.2f%%), static %.4f against %.4f"
+          % (half["flow_rate"]["Q"], full["flow_rate"]["Q"],
+             100 * (half["flow_rate"]["Q"] / full["flow_rate"]["Q"] - 1),
+             half["static_fraction"]["total"], full["static_fraction"]["total"]))
+    assert half["flow_rate"]["Q"] == pytest.approx(full["flow_rate"]["Q"], rel=0.01)
+
+
+@pytest.mark.parametrize(
+    "insert, message",
+    [
+        ({"shape": "diamond", "x": 70.0}, "off the axis"),
+        ({"shape": "polygon", "vertices": [[70, 40], [80, 40], [80, 45], [70, 50]]}, "not symmetric"),
+    ],
+)
+def test_half_domain_refuses_an_asymmetric_scene(insert, message):
+    with pytest.raises(config.ConfigError, match=message):
+        config.from_mapping({"insert": insert, "mesh": {"half": True}})
