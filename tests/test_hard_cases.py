@@ -1,0 +1,81 @@
+"""Hard cases (docs/hard-cases.md): each completes with bounded fields and
+conserved grain mass, or stops with a diagnosis; none hangs or quietly
+returns garbage."""
+
+import numpy as np
+import pytest
+
+from pysilo import case, config, run
+from pysilo.fields import function_object_table, latest_time, read_field
+
+NARROW = {
+    "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+    "insert": {"shape": "none"},
+    "mesh": {"cells_across": 40},
+    "run": {"end_time": 20.0},
+}
+
+HARD_CASES = {
+    "eta_max 1e5": {"rheology": {"eta_max": 1e5}},
+    "insert one cell above the orifice": {
+        "insert": {"shape": "square", "width": 9.375, "height": 9.375, "top": None, "gap": 1.171875},
+    },
+    "orifice of 4 d": {
+        "silo": {"width": 48.0, "height": 60.0, "fill_height": 50.0, "orifice": 4.0},
+        "mesh": {"cells_across": 96},
+        "run": {"end_time": 10.0},
+    },
+    "A = 2": {"run": {"model": "nonlocal"}, "rheology": {"A": 2.0}},
+    "maxCo = 1": {"numerics": {"max_co": 1.0, "max_alpha_co": 1.0}},
+    "filled to 10 d": {"silo": {"width": 46.875, "height": 60.9375, "fill_height": 10.0}},
+}
+
+
+def _merge(base, change):
+    merged = {k: dict(v) for k, v in base.items()}
+    for section, values in change.items():
+        merged.setdefault(section, {}).update(values)
+    return merged
+
+
+def outcome(folder):
+    """'completed' with its checks, or the runner's diagnosis."""
+    try:
+        record = run.run_case(folder, progress=False)
+    except run.RunError as failure:
+        return {"status": "stopped", "reason": str(failure)}
+    settings = config.load(folder / case.CONFIG_NAME)
+    density = settings.rheology.rho_bulk
+    volume = function_object_table(folder, "grainVolume")
+    flow = function_object_table(folder, "outflow")
+    lost = (volume[0, 1] - volume[-1, 1]) * density
+    out = np.trapezoid(np.interp(volume[:, 0], flow[:, 0], flow[:, 1]), volume[:, 0]) * density
+    last = latest_time(folder)
+    alpha = read_field(folder, "alpha.granular", last)
+    fields_finite = all(np.isfinite(read_field(folder, n, last)).all() for n in ("U", "p_rgh"))
+    return {
+        "status": "completed",
+        "reached": record.reached_time,
+        "steps": record.steps,
+        "wall_time": record.wall_time,
+        "finite": fields_finite and np.isfinite(alpha).all(),
+        "alpha_range": (float(alpha.min()), float(alpha.max())),
+        "lost": lost,
+        "balance": out / lost - 1 if lost > 0 else 0.0,
+        "fill": volume[0, 1] * density,
+    }
+
+
+@pytest.mark.parametrize("name", list(HARD_CASES))
+def test_hard_case(tmp_path, foam_env, name):
+    folder = case.write_case(config.from_mapping(_merge(NARROW, HARD_CASES[name])), tmp_path / "case")
+    result = outcome(folder)
+    print(f"\nhard case {name!r}: {result}")
+    if result["status"] == "stopped":
+        assert "last good time" in result["reason"]
+        return
+    assert result["finite"]
+    low, high = result["alpha_range"]
+    assert -1e-6 <= low and high <= 1 + 1e-4  # MULES overshoots by up to 3e-5 by the insert
+    # grain mass: what left the silo went out through the orifice
+    assert abs(result["lost"] * result["balance"]) <= 0.005 * max(result["lost"], 1e-3 * result["fill"])
