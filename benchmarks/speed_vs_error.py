@@ -1,0 +1,155 @@
+#!/usr/bin/env python3
+"""Speed against error: a resolution ladder of the reference silo.
+
+For each shape and model, runs the silo at each resolution (cells across),
+then reports wall time, cells, steps, Q, the static fraction, Q's error
+against a Richardson extrapolation of the three finest levels (or the
+finest level where the extrapolation is not defined) and the observed
+order; writes a markdown table and a Pareto plot (error against wall time).
+Finished runs are reused, so an interrupted ladder resumes.
+
+    .venv/bin/python benchmarks/speed_vs_error.py --shapes none diamond \\
+        --levels 128 192 256 384 --half --end-time 40 --jobs 2
+
+Cases run at once up to --jobs (each serial). Output: <root>/ladder.csv,
+docs/speed-vs-error.md and docs/speed-vs-error.png (--docs to change).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from pysilo import case, config, post, run  # noqa: E402
+
+
+def one_level(job: tuple[str, str, int, bool, float, str]) -> dict:
+    shape, model, cells, half, end_time, root = job
+    folder = Path(root) / f"{shape}-{model}-{cells}{'-half' if half else ''}"
+    row = {"shape": shape, "model": model, "cells_across": cells, "half": half}
+    results_file = folder / "results.json"
+    if not results_file.is_file():
+        data = {
+            "insert": {"shape": shape},
+            "mesh": {"cells_across": cells, "half": half},
+            "run": {"end_time": end_time, "model": model},
+        }
+        case.write_case(config.from_mapping(data), folder, force=True)
+        record = run.run_case(folder, progress=False)
+        post.post_process(folder, cost=record.to_dict())
+    results = json.loads(results_file.read_text())
+    row.update(
+        Q=results["flow_rate"]["Q"],
+        Q_uncertainty=results["flow_rate"]["uncertainty"],
+        static_fraction=results["static_fraction"]["total"],
+        cells=results["cells"],
+        steps=results["cost"]["steps"],
+        wall_time=results["cost"]["wall_time"],
+    )
+    return row
+
+
+def richardson(h: list[float], q: list[float]) -> tuple[float | None, float | None]:
+    """Extrapolated Q and observed order from the three finest levels
+    (h: cell sizes, any ratios), or (None, None) where not monotone."""
+    (h1, q1), (h2, q2), (h3, q3) = sorted(zip(h, q))[:3]  # finest first
+    d21, d32 = q2 - q1, q3 - q2
+    if d21 == 0 or d32 / d21 <= 0:
+        return None, None
+    r21, r32 = h2 / h1, h3 / h2
+    # solve d32/d21 = r32^p (r21^p - 1)/(r21^p - 1) ... for equal ratios: (r^p)
+    p = 1.0
+    for _ in range(100):  # fixed point of the general-ratio formula
+        p_new = abs(math.log(abs(d32 / d21)) + math.log((r21**p - 1) / (r32**p - 1))) / math.log(r21)
+        if abs(p_new - p) < 1e-10:
+            break
+        p = p_new
+    return q1 - d21 / (r21**p - 1), p
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--shapes", nargs="+", default=["none", "diamond"])
+    parser.add_argument("--models", nargs="+", default=["base"])
+    parser.add_argument("--levels", nargs="+", type=int, default=[128, 192, 256, 384])
+    parser.add_argument("--half", action="store_true", help="half domains (symmetric scenes)")
+    parser.add_argument("--end-time", type=float, default=40.0)
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--root", type=Path, default=Path("runs/speed-vs-error"))
+    parser.add_argument("--docs", type=Path, default=Path("docs"))
+    args = parser.parse_args()
+
+    jobs = [
+        (s, m, n, args.half, args.end_time, str(args.root))
+        for s in args.shapes for m in args.models for n in sorted(args.levels, reverse=True)
+    ]
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        rows = list(pool.map(one_level, jobs))
+    table = pd.DataFrame(rows).sort_values(["shape", "model", "cells_across"])
+
+    width = 150.0
+    summaries = []
+    for (shape, model), group in table.groupby(["shape", "model"]):
+        h = (width / group.cells_across).tolist()
+        q = group.Q.tolist()
+        extrapolated, order = richardson(h, q) if len(group) >= 3 else (None, None)
+        reference = extrapolated if extrapolated is not None else q[-1]
+        table.loc[group.index, "Q_error"] = (group.Q - reference).abs() / abs(reference)
+        table.loc[group.index, "reference"] = "Richardson" if extrapolated is not None else "finest"
+        summaries.append((shape, model, extrapolated, order))
+    args.root.mkdir(parents=True, exist_ok=True)
+    table.to_csv(args.root / "ladder.csv", index=False)
+
+    lines = [
+        "# Speed against error",
+        "",
+        f"Reference silo, {'half domain (symmetry plane on the axis)' if args.half else 'full domain'}, "
+        f"t = {args.end_time:g}, default numerics; {args.jobs} runs at a time on the machine's cores. "
+        "Q's error is against the Richardson extrapolation of the three finest levels "
+        "(or the finest level where the three are not monotone).",
+        "",
+        "| shape | model | cells across | cells | steps | wall time (s) | Q | +- | error | static fraction |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in table.iterrows():
+        lines.append(
+            f"| {r['shape']} | {r['model']} | {r.cells_across} | {r.cells} | {r.steps} | {r.wall_time:.0f} | "
+            f"{r.Q:.3f} | {r.Q_uncertainty:.3f} | {100 * r.Q_error:.2f}% | {r.static_fraction:.4f} |"
+        )
+    lines.append("")
+    for shape, model, extrapolated, order in summaries:
+        if extrapolated is None:
+            lines.append(f"- {shape}, {model}: the three finest levels are not monotone; errors against the finest.")
+        else:
+            lines.append(f"- {shape}, {model}: extrapolated Q = {extrapolated:.3f}, observed order {order:.2f}.")
+    text = "\n".join(lines) + "\n"
+    print(text)
+
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for (shape, model), group in table.groupby(["shape", "model"]):
+        ax.loglog(group.wall_time, group.Q_error.clip(lower=1e-5), "o-", label=f"{shape}, {model}")
+        for _, r in group.iterrows():
+            ax.annotate(str(r.cells_across), (r.wall_time, max(r.Q_error, 1e-5)), fontsize=7)
+    ax.set_xlabel("wall time (s)")
+    ax.set_ylabel("relative error of Q")
+    ax.legend()
+    args.docs.mkdir(parents=True, exist_ok=True)
+    fig.savefig(args.docs / "speed-vs-error.png", dpi=110, bbox_inches="tight")
+    (args.docs / "speed-vs-error.md").write_text(text + "\n![error against wall time](speed-vs-error.png)\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
