@@ -12,7 +12,9 @@ Finished runs are reused, so an interrupted ladder resumes.
         --levels 128 192 256 384 --half --end-time 40 --jobs 2
 
 Cases run at once up to --jobs (each serial). Output: <root>/ladder.csv,
-docs/speed-vs-error.md and docs/speed-vs-error.png (--docs to change).
+docs/speed-vs-error.md, docs/speed-vs-error.png and docs/speed-vs-error.csv
+(--docs to change); pysilo's study tables quote the last as the mesh error
+of the resolution each case used.
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ from pysilo import case, config, post, run  # noqa: E402
 def one_level(job: tuple[str, str, int, bool, float, str]) -> dict:
     shape, model, cells, half, end_time, root = job
     folder = Path(root) / f"{shape}-{model}-{cells}{'-half' if half else ''}"
-    row = {"shape": shape, "model": model, "cells_across": cells, "half": half}
+    row = {"shape": shape, "model": model, "cells_across": cells, "half": half, "end_time": end_time}
     results_file = folder / "results.json"
     if not results_file.is_file():
         data = {
@@ -111,6 +113,11 @@ def main() -> int:
         summaries.append((shape, model, extrapolated, order))
     args.root.mkdir(parents=True, exist_ok=True)
     table.to_csv(args.root / "ladder.csv", index=False)
+    args.docs.mkdir(parents=True, exist_ok=True)
+    # what pysilo's study tables quote as the mesh error of a resolution
+    table[["shape", "model", "cells_across", "half", "end_time", "Q", "Q_error", "reference"]].to_csv(
+        args.docs / "speed-vs-error.csv", index=False
+    )
 
     lines = [
         "# Speed against error",

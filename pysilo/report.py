@@ -146,14 +146,15 @@ def _table_html(table: pd.DataFrame, varying: list[str]) -> str:
     columns = [
         c for c in ("case", *varying, "status", "Q", "Q_uncertainty", "static_fraction",
                     "static_above_insert", "static_rest", "wall_time", "steps", "cells",
-                    "cells_across", "reason")
+                    "cells_across", "Q_mesh_error", "reason")
         if c in table.columns
     ]
     body = table[columns].to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="")
     return (
         "<h2>Cases</h2><p>Cost: wall time (s), time steps and cells of each run. "
-        "The mesh error of the resolution used is measured by the speed-against-error "
-        "benchmark.</p>" + body
+        "Error: Q_uncertainty is the fit's; Q_mesh_error is Q's relative distance from the "
+        "extrapolated answer at the resolution used, as benchmarks/speed_vs_error.py measured "
+        "it (docs/speed-vs-error.md; empty where not measured).</p>" + body
     )
 
 

@@ -29,6 +29,7 @@ from . import case as case_module
 from . import config as config_module
 from . import post, run
 from .config import EXPERIMENTAL_MODELS, MODELS
+from .mesh_error import known_error
 
 SHAPES = ["none", "diamond", "square", "circle", "triangle_up", "triangle_down"]
 
@@ -260,6 +261,12 @@ def _row(spec: CaseSpec, results: Mapping[str, Any]) -> dict[str, Any]:
         "steps": cost.get("steps"),
         "cells": results["cells"],
         "cells_across": results["config"]["mesh"]["cells_across"],
+        # measured by benchmarks/speed_vs_error.py; empty where not measured
+        "Q_mesh_error": known_error(
+            results["config"]["insert"]["shape"],
+            results.get("model", "base"),
+            results["config"]["mesh"]["cells_across"],
+        ),
     }
 
 

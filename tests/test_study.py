@@ -176,3 +176,18 @@ def test_report_maps_each_model_of_the_size_study(tmp_path):
         for column in ("Q", "static_fraction"):
             figure = f"map_{column}_{model}.png"
             assert figure in page and (tmp_path / "report" / figure).stat().st_size > 5000
+
+
+def test_mesh_error_is_looked_up_from_the_ladder(tmp_path):
+    from pysilo.mesh_error import known_error
+
+    ladder = tmp_path / "ladder.csv"
+    ladder.write_text(
+        "shape,model,cells_across,half,end_time,Q,Q_error,reference\n"
+        "diamond,base,128,True,40,20.4,0.052,Richardson\n"
+        "diamond,base,256,True,40,19.7,0.016,Richardson\n"
+    )
+    assert known_error("diamond", "base", 128, ladder) == pytest.approx(0.052)
+    assert known_error("diamond", "base", 256, ladder) == pytest.approx(0.016)
+    assert known_error("diamond", "nonlocal", 128, ladder) is None
+    assert known_error("circle", "base", 128, tmp_path / "missing.csv") is None
