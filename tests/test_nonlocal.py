@@ -11,6 +11,7 @@ from pysilo.fields import latest_time, read_field
 from pysilo.rheology import MuIParameters
 
 PARAMS = MuIParameters()
+NARROW_SILO = dict(width=46.875, height=60.9375, fill_height=50.0, cells_across=40)
 
 
 def test_reference_formulas():
@@ -68,10 +69,7 @@ def test_A_zero_reproduces_the_base_model(tmp_path, foam_env):
     for model, params in (("base", PARAMS), ("nonlocal", MuIParameters(A=0.0))):
         result = validation.silo_box(
             tmp_path / model,
-            width=46.875,
-            height=60.9375,
-            fill_height=50.0,
-            cells_across=40,
+            **NARROW_SILO,
             end_time=0.02,
             write_interval=0.0199,
             params=params,
@@ -89,15 +87,7 @@ def test_A_zero_reproduces_the_base_model(tmp_path, foam_env):
 def test_coarse_silo_runs_with_the_nonlocal_model(tmp_path, foam_env):
     runs = {}
     for model in ("base", "nonlocal"):
-        runs[model] = validation.silo_box(
-            tmp_path / model,
-            width=46.875,
-            height=60.9375,
-            fill_height=50.0,
-            cells_across=40,
-            end_time=30.0,
-            model=model,
-        )
+        runs[model] = validation.silo_box(tmp_path / model, **NARROW_SILO, end_time=30.0, model=model)
     nonlocal_run = runs["nonlocal"]
     assert nonlocal_run.finite
     assert -1e-6 <= nonlocal_run.alpha_min and nonlocal_run.alpha_max <= 1 + 1e-5
