@@ -34,8 +34,16 @@ class MeshSettings:
     """Levels of refinement next to the insert (each halves the cell size)."""
     half: bool = False
     """Mesh only the left half, with a symmetry plane on the axis (mirror-symmetric scenes)."""
+    orifice_refinement: int = 0
+    """Levels of refinement around the orifice (each halves the cell size), in
+    nested boxes: level l covers (1 + L - l) orifice widths either side of the
+    axis and twice that in height."""
 
     def validate(self) -> None:
+        if not isinstance(self.orifice_refinement, int) or not 0 <= self.orifice_refinement <= 3:
+            raise GeometryError(
+                f"mesh.orifice_refinement = {self.orifice_refinement!r} must be a whole number from 0 to 3"
+            )
         if not isinstance(self.half, bool):
             raise GeometryError(f"mesh.half = {self.half!r} must be true or false")
         if not isinstance(self.refinement, int) or not 0 <= self.refinement <= 4:
@@ -84,6 +92,15 @@ def mesh_values(scene: Scene, settings: MeshSettings) -> dict[str, object]:
         "thickness": dx if scene.has_insert else 1.0,
         "insert": scene.has_insert,
         "refinement": settings.refinement,
+        "orifice_refinement": settings.orifice_refinement,
+        "orifice_boxes": [
+            (
+                silo.axis - (1 + settings.orifice_refinement - level) * silo.orifice,
+                silo.axis + (1 + settings.orifice_refinement - level) * silo.orifice,
+                2 * (1 + settings.orifice_refinement - level) * silo.orifice,
+            )
+            for level in range(1, settings.orifice_refinement + 1)
+        ],
         "cells_between_levels": 3,
         "location_in_mesh": (0.4123 * dx, n_y * dx - 0.5871 * dx),
     }

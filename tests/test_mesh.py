@@ -64,3 +64,27 @@ def test_every_rendered_dictionary_parses(tmp_path, foam_env):
     assert len(files) >= 12
     for path in files:
         foam.run(["foamDictionary", "-keywords", str(path)], folder, log_name="foamDictionary")
+
+
+@pytest.mark.parametrize("shape", ["none", "diamond"])
+def test_orifice_refinement_halves_the_cells_in_nested_boxes(tmp_path, foam_env, shape):
+    settings = {"insert": {"shape": shape}, "mesh": {"half": True, "orifice_refinement": 2}}
+    folder = case.write_case(config.from_mapping(settings), tmp_path / "refined")
+    quality = case.mesh_quality(config.from_mapping(settings), folder)
+    assert quality.ok
+    assert quality.insert_area_error < 1e-3
+    coarse = case.write_case(
+        config.from_mapping({**settings, "mesh": {"half": True}}), tmp_path / "coarse"
+    )
+    added = quality.cells - case.mesh_quality(config.from_mapping({**settings, "mesh": {"half": True}}), coarse).cells
+    # each level splits 16 x 32 cells of its own size into four (half domain, 128 across)
+    assert added == 2 * 3 * 16 * 32
+    # the half orifice's 4 cells, split twice: 16 faces of a quarter cell
+    boundary = (folder / "constant" / "polyMesh" / "boundary").read_text()
+    outlet = boundary[boundary.index("outlet"):]
+    assert int(outlet.split("nFaces")[1].split(";")[0]) == 16
+
+
+def test_orifice_refinement_is_bounded():
+    with pytest.raises(config.ConfigError, match="mesh.orifice_refinement = 5 must be a whole number from 0 to 3"):
+        config.from_mapping({"mesh": {"orifice_refinement": 5}})
