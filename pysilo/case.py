@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import shutil
 from pathlib import Path
 
@@ -13,6 +14,15 @@ from .templating import render_case
 from .numerics import transport_values
 
 CONFIG_NAME = "pysilo.yaml"
+#: Where a case with a spin-up keeps the extension's dictionaries until the switch
+EXTENSION_DIR = ".extension"
+#: The files that differ between the base model's case and an extension's
+EXTENSION_FILES = (
+    "constant/transportProperties",
+    "system/fvSolution",
+    "system/fvSchemes",
+    "system/siloFunctions",
+)
 
 
 def case_values(config: RunConfig) -> dict[str, object]:
@@ -58,9 +68,25 @@ def write_case(config: RunConfig, case: Path, force: bool = False) -> Path:
     """
     config.validate()
     case = fresh_folder(case, force)
-    values = case_values(config)
     layers = ["common", "silo"] + (["silo_insert"] if config.scene.has_insert else [])
+    if config.spin_up > 0:
+        # the spin-up's case is the base model's, to spin_up; the extension's
+        # dictionaries wait in EXTENSION_DIR for switch_to_extension
+        base = dataclasses.replace(config, model="base", spin_up=0.0, end_time=config.spin_up)
+        values = case_values(base)
+        # the spin-up must write its last time, from which the extension goes on
+        writes = max(1, round(config.spin_up / float(values["write_interval"])))  # type: ignore[arg-type]
+        values["write_interval"] = config.spin_up / writes
+    else:
+        values = case_values(config)
     render_case(layers, case, values)
+    if config.spin_up > 0:
+        extension = case_values(config)
+        # written from spin_up on, so that end_time is a written time too
+        rest = config.end_time - config.spin_up
+        writes = max(1, round(rest / float(extension["write_interval"])))  # type: ignore[arg-type]
+        extension["write_interval"] = rest / writes
+        render_case(layers, case / EXTENSION_DIR, extension)
     if config.scene.has_insert:
         write_insert_surface(
             config.scene, case / "constant" / "triSurface" / "insert.stl", float(values["thickness"])
@@ -69,6 +95,26 @@ def write_case(config: RunConfig, case: Path, force: bool = False) -> Path:
     (case / "case.foam").touch()
     prepare(case)
     return case
+
+
+def spin_up_pending(case: Path) -> bool:
+    """True while a case with a spin-up still runs its base-model part."""
+    return (Path(case) / EXTENSION_DIR).is_dir() and not (Path(case) / EXTENSION_DIR / "switched").exists()
+
+
+def switch_to_extension(case: Path, time: str) -> None:
+    """After the spin-up: the extension's dictionaries in place, its fields
+    (0.orig of the extension, e.g. fluidity) added at `time`, and the run's
+    own end time."""
+    case = Path(case)
+    source = case / EXTENSION_DIR
+    for name in EXTENSION_FILES:
+        shutil.copyfile(source / name, case / name)
+    for field in (source / "0.orig").iterdir():
+        if not (case / "0.orig" / field.name).exists():
+            shutil.copyfile(field, case / time / field.name)
+    shutil.copyfile(source / "system" / "controlDict", case / "system" / "controlDict")
+    (source / "switched").write_text(time + "\n")
 
 
 def prepare(case: Path) -> None:

@@ -112,7 +112,7 @@ def _run(args: argparse.Namespace) -> int:
     else:
         case_module.write_case(_config(args), folder, force=args.force)
     config = config_module.load(folder / case_module.CONFIG_NAME)
-    record = run_module.run_case(
+    record = run_module.run_configured(
         folder, ranks=args.np, resume=args.resume,
         stop_when=post_module.convergence_watch(folder, config),
     )

@@ -53,6 +53,10 @@ class RunConfig:
     model: str = "base"
     stop_tolerance: float = 0.0
     """Stop once Q has converged within this relative tolerance (0: run to end_time)."""
+    spin_up: float = 0.0
+    """Simulated time run with the base model before the extension takes over
+    (0: the extension from rest). From rest the capped nonlocal model creeps;
+    from a flowing state it flows (docs/nonlocal.md)."""
 
     def validate(self) -> "RunConfig":
         try:
@@ -74,6 +78,14 @@ class RunConfig:
         if not isinstance(self.stop_tolerance, (int, float)) or not 0 <= self.stop_tolerance < 1:
             raise ConfigError(
                 f"run.stop_tolerance = {self.stop_tolerance!r} must be in [0, 1) (0: run to end_time)"
+            )
+        if not isinstance(self.spin_up, (int, float)) or not 0 <= self.spin_up < self.end_time:
+            raise ConfigError(
+                f"run.spin_up = {self.spin_up!r} must be in [0, end_time = {self.end_time})"
+            )
+        if self.spin_up > 0 and self.model == "base":
+            raise ConfigError(
+                f"run.spin_up = {self.spin_up} needs an extended run.model (nonlocal, ...); got base"
             )
         for name in ("end_time", "eta_air"):
             value = getattr(self, name)
@@ -115,6 +127,7 @@ class RunConfig:
                 "eta_air": self.eta_air,
                 "model": self.model,
                 "stop_tolerance": self.stop_tolerance,
+                "spin_up": self.spin_up,
             },
         }
 
@@ -135,7 +148,7 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
     if insert_data.get("vertices") is not None:
         insert_data["vertices"] = tuple(tuple(float(c) for c in v) for v in insert_data["vertices"])
     run = dict(data.get("run", {}))
-    _check_keys("run", run, {"end_time", "eta_air", "model", "stop_tolerance"})
+    _check_keys("run", run, {"end_time", "eta_air", "model", "stop_tolerance", "spin_up"})
     config = RunConfig(
         scene=Scene(
             silo=silo,
@@ -148,6 +161,7 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
         eta_air=run.get("eta_air", RunConfig.eta_air),
         model=run.get("model", RunConfig.model),
         stop_tolerance=run.get("stop_tolerance", RunConfig.stop_tolerance),
+        spin_up=run.get("spin_up", RunConfig.spin_up),
     )
     return config.validate()
 

@@ -81,6 +81,7 @@ class ConvergenceWatch:
     rho_granular: float
     phi_rho_s: float
     tolerance: float
+    after: float = 0.0
     check_every: float = 5.0
     min_window: float = 20.0
     history: list[tuple[float, float]] = field(default_factory=list)
@@ -91,7 +92,9 @@ class ConvergenceWatch:
             return False
         self._next_check = t + self.check_every
         try:
-            q = flow_rate(*grain_mass_history(self.case, self.rho_granular), self.phi_rho_s)
+            q = flow_rate(
+                *grain_mass_history(self.case, self.rho_granular), self.phi_rho_s, after=self.after
+            )
         except (PostError, ValueError, np.linalg.LinAlgError):
             return False
         if q.window[1] - q.window[0] < self.min_window:
@@ -111,7 +114,8 @@ def convergence_watch(case: Path, config: RunConfig) -> ConvergenceWatch | None:
         return None
     params = config.rheology
     return ConvergenceWatch(
-        Path(case), params.rho_bulk, params.phi_max * params.rho_s, config.stop_tolerance
+        Path(case), params.rho_bulk, params.phi_max * params.rho_s, config.stop_tolerance,
+        after=config.spin_up,
     )
 
 
@@ -122,12 +126,14 @@ def flow_rate(
     smoothing: float = 2.0,
     tolerance: float = 0.1,
     max_drained: float = 0.6,
+    after: float = 0.0,
 ) -> FlowRate:
-    """Q = -(dM/dt)/(phi_max rho_s) over the automatically found steady window."""
+    """Q = -(dM/dt)/(phi_max rho_s) over the automatically found steady window
+    (which starts no earlier than `after`: the end of a spin-up)."""
     if len(t) < 10:
         raise PostError(f"only {len(t)} samples of the grain mass: run longer")
     drained = (mass[0] - mass) / mass[0]
-    usable = drained <= max_drained
+    usable = (drained <= max_drained) & (t >= after)
     t, mass = t[usable], mass[usable]
     rate = -np.gradient(mass, t) / phi_rho_s
     dt = np.median(np.diff(t))
@@ -246,7 +252,7 @@ def post_process(case: Path, cost: dict[str, object] | None = None) -> dict[str,
     t, mass = grain_mass_history(case, params.rho_bulk)
     if config.mesh.half:
         mass = 2.0 * mass  # the half domain holds half the grains
-    q = flow_rate(t, mass, params.phi_max * params.rho_s)
+    q = flow_rate(t, mass, params.phi_max * params.rho_s, after=config.spin_up)
     field_times = [ft for ft in complete_field_times(case) if float(ft) > 0]
     if not field_times:
         raise PostError(f"{case} has no written time with fields")

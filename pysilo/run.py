@@ -21,6 +21,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from . import case as case_module
 from . import foam
 from .fields import complete_field_times, times
 
@@ -171,6 +172,33 @@ def run_case(
     return RunRecord(
         case=str(case), ranks=ranks, start_time=start, end_time=end, reached_time=reached,
         steps=steps, wall_time=wall, status=status,
+    )
+
+
+def run_configured(
+    case: Path,
+    ranks: int = 1,
+    resume: bool = False,
+    progress: bool = True,
+    stop_when: Callable[[float], bool] | None = None,
+) -> RunRecord:
+    """run_case for a pysilo case: a spin-up (run.spin_up) runs first with the
+    base model, then the extension takes over from its last time; `stop_when`
+    watches only the extension's part. One record for the whole run."""
+    case = Path(case)
+    if not case_module.spin_up_pending(case):
+        return run_case(case, ranks=ranks, resume=resume, progress=progress, stop_when=stop_when)
+    if ranks > 1:
+        raise ValueError(f"ranks = {ranks}: a run with a spin-up runs serially for now")
+    first = run_case(case, ranks=ranks, resume=resume, progress=progress)
+    if first.status != "completed":
+        return first
+    case_module.switch_to_extension(case, complete_field_times(case)[-1])
+    second = run_case(case, ranks=ranks, resume=True, progress=progress, stop_when=stop_when)
+    return RunRecord(
+        case=str(case), ranks=ranks, start_time=first.start_time, end_time=second.end_time,
+        reached_time=second.reached_time, steps=first.steps + second.steps,
+        wall_time=first.wall_time + second.wall_time, status=second.status,
     )
 
 

@@ -146,10 +146,10 @@ def run_one(spec: CaseSpec, folder: Path, ranks: int = 1) -> dict[str, Any]:
         config = config_module.from_mapping(spec.config)
         watch = post.convergence_watch(folder, config)
         if (folder / case_module.CONFIG_NAME).is_file() and run.has_results(folder):
-            record = run.run_case(folder, ranks=ranks, resume=True, progress=False, stop_when=watch)
+            record = run.run_configured(folder, ranks=ranks, resume=True, progress=False, stop_when=watch)
         else:
             case_module.write_case(config, folder, force=True)
-            record = run.run_case(folder, ranks=ranks, progress=False, stop_when=watch)
+            record = run.run_configured(folder, ranks=ranks, progress=False, stop_when=watch)
         if record.status == "interrupted":
             raise KeyboardInterrupt
         results = post.post_process(folder, cost=record.to_dict())

@@ -99,3 +99,34 @@ def test_coarse_silo_runs_with_the_nonlocal_model(tmp_path, foam_env):
         "narrow silo to t = 30, mass drained: base %.4g, nonlocal %.4g, ratio %.4g"
         % (drained["base"], drained["nonlocal"], drained["nonlocal"] / drained["base"])
     )
+
+
+def test_nonlocal_after_a_base_spin_up_keeps_flowing(tmp_path, foam_env):
+    from pysilo import case, config, post, run
+
+    settings = {
+        "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+        "insert": {"shape": "none"},
+        "mesh": {"cells_across": 40},
+        "run": {"end_time": 40.0, "model": "nonlocal", "spin_up": 15.0},
+    }
+    folder = case.write_case(config.from_mapping(settings), tmp_path / "spun")
+    record = run.run_configured(folder, progress=False)
+    assert record.status == "completed" and record.reached_time == pytest.approx(40.0)
+    assert (folder / "15" / "fluidity").is_file() and (folder / "40" / "fluidity").is_file()
+    assert "muINonlocal" in (folder / "constant" / "transportProperties").read_text()
+    results = post.post_process(folder, cost=record.to_dict())
+    q = results["flow_rate"]
+    assert q["window"][0] >= 15.0
+    print(f"nonlocal after a 15-unit base spin-up, narrow silo: Q = {q['Q']:.3f} +- {q['uncertainty']:.3f} "
+          f"over {q['window']}")
+    assert q["Q"] > 10.0  # flows: from rest the same silo creeps at about 0.3
+
+
+def test_spin_up_needs_an_extension():
+    from pysilo import config
+
+    with pytest.raises(config.ConfigError, match="run.spin_up = 10.0 needs an extended run.model"):
+        config.from_mapping({"run": {"spin_up": 10.0}})
+    with pytest.raises(config.ConfigError, match=r"run.spin_up = 90.0 must be in \[0, end_time = 80.0\)"):
+        config.from_mapping({"run": {"spin_up": 90.0, "model": "nonlocal"}})
