@@ -69,7 +69,7 @@ def write_case(config: RunConfig, case: Path, force: bool = False) -> Path:
     config.validate()
     case = fresh_folder(case, force)
     layers = ["common", "silo"] + (["silo_insert"] if config.scene.has_insert else [])
-    if config.spin_up > 0:
+    if config.spin_up_time > 0:
         # the spin-up's case is the base model's, to spin_up; the extension's
         # dictionaries wait in EXTENSION_DIR for switch_to_extension
         base = dataclasses.replace(config, model="base", spin_up=0.0, end_time=config.spin_up)
@@ -80,7 +80,7 @@ def write_case(config: RunConfig, case: Path, force: bool = False) -> Path:
     else:
         values = case_values(config)
     render_case(layers, case, values)
-    if config.spin_up > 0:
+    if config.spin_up_time > 0:
         extension = case_values(config)
         # written from spin_up on, so that end_time is a written time too
         rest = config.end_time - config.spin_up

@@ -55,8 +55,14 @@ class RunConfig:
     """Stop once Q has converged within this relative tolerance (0: run to end_time)."""
     spin_up: float = 0.0
     """Simulated time run with the base model before the extension takes over
-    (0: the extension from rest). From rest the capped nonlocal model creeps;
-    from a flowing state it flows (docs/nonlocal.md)."""
+    (0: the extension from rest; nothing for the base model itself). From rest
+    the capped nonlocal model creeps; from a flowing state it flows
+    (docs/nonlocal.md)."""
+
+    @property
+    def spin_up_time(self) -> float:
+        """The spin-up this run makes: run.spin_up for an extension, 0 for base."""
+        return self.spin_up if self.model != "base" else 0.0
 
     def validate(self) -> "RunConfig":
         try:
@@ -79,18 +85,14 @@ class RunConfig:
             raise ConfigError(
                 f"run.stop_tolerance = {self.stop_tolerance!r} must be in [0, 1) (0: run to end_time)"
             )
-        if not isinstance(self.spin_up, (int, float)) or not 0 <= self.spin_up < self.end_time:
-            raise ConfigError(
-                f"run.spin_up = {self.spin_up!r} must be in [0, end_time = {self.end_time})"
-            )
-        if self.spin_up > 0 and self.model == "base":
-            raise ConfigError(
-                f"run.spin_up = {self.spin_up} needs an extended run.model (nonlocal, ...); got base"
-            )
         for name in ("end_time", "eta_air"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or value <= 0:
                 raise ConfigError(f"run.{name} = {value!r} must be a positive number")
+        if not isinstance(self.spin_up, (int, float)) or not 0 <= self.spin_up < self.end_time:
+            raise ConfigError(
+                f"run.spin_up = {self.spin_up!r} must be in [0, end_time = {self.end_time})"
+            )
         for name in ("mu_s", "dmu", "I_0", "d", "rho_s", "eta_max", "phi_max", "rho_air"):
             value = getattr(self.rheology, name)
             if not isinstance(value, (int, float)) or value <= 0:

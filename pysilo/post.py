@@ -115,7 +115,7 @@ def convergence_watch(case: Path, config: RunConfig) -> ConvergenceWatch | None:
     params = config.rheology
     return ConvergenceWatch(
         Path(case), params.rho_bulk, params.phi_max * params.rho_s, config.stop_tolerance,
-        after=config.spin_up,
+        after=config.spin_up_time,
     )
 
 
@@ -252,7 +252,7 @@ def post_process(case: Path, cost: dict[str, object] | None = None) -> dict[str,
     t, mass = grain_mass_history(case, params.rho_bulk)
     if config.mesh.half:
         mass = 2.0 * mass  # the half domain holds half the grains
-    q = flow_rate(t, mass, params.phi_max * params.rho_s, after=config.spin_up)
+    q = flow_rate(t, mass, params.phi_max * params.rho_s, after=config.spin_up_time)
     field_times = [ft for ft in complete_field_times(case) if float(ft) > 0]
     if not field_times:
         raise PostError(f"{case} has no written time with fields")

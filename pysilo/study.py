@@ -32,6 +32,9 @@ from .config import EXPERIMENTAL_MODELS, MODELS
 from .mesh_error import known_error
 
 SHAPES = ["none", "diamond", "square", "circle", "triangle_up", "triangle_down"]
+#: The base-model time before an extension takes over: from rest the capped
+#: nonlocal model creeps, from a flowing state it flows (docs/nonlocal.md)
+SPIN_UP = 15.0
 
 
 def _extension_models() -> list[str]:
@@ -43,12 +46,16 @@ def _extension_models() -> list[str]:
 def preset(name: str) -> dict[str, Any]:
     """A study's preset grid (SPEC 7). The extension study runs base and
     nonlocal; dilatancy and both join with PYSILO_EXPERIMENTAL=1
-    (docs/dilatancy.md)."""
+    (docs/dilatancy.md). Extensions start after a base-model spin-up."""
     presets: dict[str, dict[str, Any]] = {
         "shapes": {"base": {}, "grid": {"insert.shape": SHAPES}},
-        "extensions": {"base": {}, "grid": {"insert.shape": SHAPES, "run.model": _extension_models()}},
+        # the extensions start from the base model's flow (run.spin_up)
+        "extensions": {
+            "base": {"run": {"spin_up": SPIN_UP}},
+            "grid": {"insert.shape": SHAPES, "run.model": _extension_models()},
+        },
         "sizes": {
-            "base": {"insert": {"shape": "diamond", "top": None}},
+            "base": {"insert": {"shape": "diamond", "top": None}, "run": {"spin_up": SPIN_UP}},
             "grid": {
                 "insert.width": [4.6875, 9.375, 18.75, 28.125, 37.5],
                 "insert.gap": [2.34375, 9.375, 18.75, 28.125, 37.5],

@@ -123,10 +123,10 @@ def test_nonlocal_after_a_base_spin_up_keeps_flowing(tmp_path, foam_env):
     assert q["Q"] > 10.0  # flows: from rest the same silo creeps at about 0.3
 
 
-def test_spin_up_needs_an_extension():
+def test_spin_up_is_checked_and_applies_to_extensions_only():
     from pysilo import config
 
-    with pytest.raises(config.ConfigError, match="run.spin_up = 10.0 needs an extended run.model"):
-        config.from_mapping({"run": {"spin_up": 10.0}})
     with pytest.raises(config.ConfigError, match=r"run.spin_up = 90.0 must be in \[0, end_time = 80.0\)"):
         config.from_mapping({"run": {"spin_up": 90.0, "model": "nonlocal"}})
+    assert config.from_mapping({"run": {"spin_up": 15.0}}).spin_up_time == 0.0
+    assert config.from_mapping({"run": {"spin_up": 15.0, "model": "nonlocal"}}).spin_up_time == 15.0

@@ -104,6 +104,7 @@ def test_presets_expand():
     extensions = study_module.load_study("extensions").cases()
     assert len(extensions) == 12
     assert {c.parameters["run.model"] for c in extensions} == {"base", "nonlocal"}
+    assert all(c.config["run"]["spin_up"] == 15.0 for c in extensions)
 
 
 def test_extension_preset_takes_the_experimental_models_on_request(monkeypatch):
