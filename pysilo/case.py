@@ -75,17 +75,16 @@ def write_case(config: RunConfig, case: Path, force: bool = False) -> Path:
         base = dataclasses.replace(config, model="base", spin_up=0.0, end_time=config.spin_up)
         values = case_values(base)
         # the spin-up must write its last time, from which the extension goes on
-        writes = max(1, round(config.spin_up / float(values["write_interval"])))  # type: ignore[arg-type]
-        values["write_interval"] = config.spin_up / writes
+        values["write_interval"] = _dividing(config.spin_up, values["write_interval"])
     else:
         values = case_values(config)
     render_case(layers, case, values)
     if config.spin_up_time > 0:
         extension = case_values(config)
         # written from spin_up on, so that end_time is a written time too
-        rest = config.end_time - config.spin_up
-        writes = max(1, round(rest / float(extension["write_interval"])))  # type: ignore[arg-type]
-        extension["write_interval"] = rest / writes
+        extension["write_interval"] = _dividing(
+            config.end_time - config.spin_up, extension["write_interval"]
+        )
         render_case(layers, case / EXTENSION_DIR, extension)
     if config.scene.has_insert:
         write_insert_surface(
@@ -95,6 +94,11 @@ def write_case(config: RunConfig, case: Path, force: bool = False) -> Path:
     (case / "case.foam").touch()
     prepare(case)
     return case
+
+
+def _dividing(span: float, interval: object) -> float:
+    """The write interval nearest `interval` that divides `span` whole."""
+    return span / max(1, round(span / float(interval)))  # type: ignore[arg-type]
 
 
 def spin_up_pending(case: Path) -> bool:

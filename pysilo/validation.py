@@ -7,6 +7,7 @@ returns plain data (arrays and numbers) for the tests and benchmarks.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -167,28 +168,10 @@ def plane_shear(
     the run starts on it, so I = shear_rate d / sqrt(pressure/rho_s) is known
     and the solver's viscosity can be held against the friction law.
     """
-    values = {
-        **transport_values(params),
-        **Numerics(adjust_time_step=False, delta_t=0.01).values(),
-        "solver": solver,
-        "libs": list(libs),
-        "height": height,
-        "n_y": cells,
-        "gravity": (0.0, 0.0),
-        "h_ref": 0.0,
-        "lid_speed": shear_rate * height,
-        "p_ref_value": pressure,
-        "end_time": 0.01 * steps,
-        "write_interval": steps,
-        "write_control": "timeStep",
-    }
-    render_case(["common", "shear"], case, values)
-    prepare(case)
-    y = cell_centres(case)[:, 1]
-    u0 = np.zeros((y.size, 3))
-    u0[:, 0] = shear_rate * y
-    write_internal_field(case, "U", "0", u0)
-    solve(case, solver)
+    _sheared_layer(
+        case, transport_values(params), height, cells, shear_rate * height, pressure,
+        lambda y: shear_rate * y, steps=steps, solver=solver, libs=libs,
+    )
     last = latest_time(case)
     u = read_field(case, "U", last)[:, 0]
     # Shear rate of the final field, as the solver's Gauss gradient sees it
@@ -203,6 +186,50 @@ def plane_shear(
         gamma_dot=gamma_dot,
         case=case,
     )
+
+
+def _sheared_layer(
+    case: Path,
+    transport: dict[str, object],
+    height: float,
+    cells: int,
+    lid_speed: float,
+    pressure: float,
+    velocity: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    steps: int,
+    solver: str = "granularInterFoam",
+    libs: tuple[str, ...] = (),
+    extra: dict[str, object] | None = None,
+) -> NDArray[np.float64]:
+    """Render, mesh and run the shear template (no gravity, fixed dt 0.01,
+    uniform `pressure`) for `steps` steps, starting from the cell velocities
+    `velocity(y)` given for the cells in order of height; returns the cells'
+    heights in the mesh's order."""
+    values = {
+        **transport,
+        **Numerics(adjust_time_step=False, delta_t=0.01).values(),
+        "solver": solver,
+        "libs": list(libs),
+        "height": height,
+        "n_y": cells,
+        "gravity": (0.0, 0.0),
+        "h_ref": 0.0,
+        "lid_speed": lid_speed,
+        "p_ref_value": pressure,
+        "end_time": 0.01 * steps,
+        "write_interval": steps,
+        "write_control": "timeStep",
+        **(extra or {}),
+    }
+    render_case(["common", "shear"], case, values)
+    prepare(case)
+    y = cell_centres(case)[:, 1]
+    order = np.argsort(y)
+    u0 = np.zeros((y.size, 3))
+    u0[order, 0] = velocity(y[order])
+    write_internal_field(case, "U", "0", u0)
+    solve(case, solver)
+    return y
 
 
 # ----------------------------------------------------------- fluidity layer
@@ -244,32 +271,16 @@ def fluidity_layer(
     for j in range(cells - 1):  # linear interpolation gives the face values back
         cell_u[j + 1] = 2 * face_u[j + 1] - cell_u[j]
     fixed = "type fixedValue; value uniform 0;"
-    values = {
-        **transport_values(params, model="nonlocal"),
-        **Numerics(adjust_time_step=False, delta_t=0.01).values(),
-        "solver": "granularInterFoam",
-        "libs": [],
-        "height": layer.height,
-        "n_y": cells,
-        "gravity": (0.0, 0.0),
-        "h_ref": 0.0,
-        "lid_speed": float(face_u[-1]),
-        "p_ref_value": layer.pressure,
-        "frozen_flow": True,
-        "fluidity_base": fixed if base == "wall" else "type zeroGradient;",
-        "fluidity_lid": "type zeroGradient;",
-        "end_time": 0.01,
-        "write_interval": 1,
-        "write_control": "timeStep",
-    }
-    render_case(["common", "shear"], case, values)
-    prepare(case)
-    y = cell_centres(case)[:, 1]
+    y = _sheared_layer(
+        case, transport_values(params, model="nonlocal"), layer.height, cells,
+        float(face_u[-1]), layer.pressure, lambda _: cell_u, steps=1,
+        extra={
+            "frozen_flow": True,
+            "fluidity_base": fixed if base == "wall" else "type zeroGradient;",
+            "fluidity_lid": "type zeroGradient;",
+        },
+    )
     order = np.argsort(y)
-    u0 = np.zeros((y.size, 3))
-    u0[order, 0] = cell_u
-    write_internal_field(case, "U", "0", u0)
-    solve(case)
     last = latest_time(case)
     gd = np.abs(np.diff(face_u)) / dy
     return FluidityLayerResult(

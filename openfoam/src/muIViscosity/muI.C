@@ -95,14 +95,14 @@ Foam::tmp<Foam::volScalarField> Foam::viscosityModels::muI::eta
 (
     const volScalarField& gammaDot,
     const volScalarField& pPlus
-) const
+)
 {
     return law_.mu(gammaDot, pPlus)*pPlus/gammaDot;
 }
 
 
 Foam::tmp<Foam::volScalarField>
-Foam::viscosityModels::muI::calcNu() const
+Foam::viscosityModels::muI::calcNu()
 {
     const volScalarField* pPtr = pressure();
 

@@ -117,15 +117,17 @@ protected:
         const volScalarField* pressure() const;
 
         //- The granular viscosity eta from the bounded shear rate and p+,
-        //  before the eta_max and eta_min bounds
+        //  before the eta_max and eta_min bounds. Not const: a model with
+        //  a state of its own (muINonlocal's fluidity) updates it here, on
+        //  the shear rate and p+ that calcNu has already made.
         virtual tmp<volScalarField> eta
         (
             const volScalarField& gammaDot,
             const volScalarField& pPlus
-        ) const;
+        );
 
         //- Calculate and return the laminar viscosity
-        tmp<volScalarField> calcNu() const;
+        tmp<volScalarField> calcNu();
 
         //- Construct with the name of the coefficients dictionary
         muI

@@ -70,20 +70,12 @@ void Foam::viscosityModels::muINonlocal::readNonlocalCoeffs()
 }
 
 
-void Foam::viscosityModels::muINonlocal::correctFluidity()
+void Foam::viscosityModels::muINonlocal::correctFluidity
+(
+    const volScalarField& gammaDot,
+    const volScalarField& pPlus
+)
 {
-    const volScalarField* pPtr = pressure();
-
-    if (!pPtr)
-    {
-        return;
-    }
-
-    const volScalarField pPlus
-    (
-        max(*pPtr, dimensionedScalar(dimPressure, Zero))
-    );
-    const volScalarField gammaDot(max(strainRate(), gammaDotMin_));
     const volScalarField gLocal(gammaDot/law_.mu(gammaDot, pPlus));
 
     if (A_ == 0)
@@ -135,8 +127,10 @@ Foam::tmp<Foam::volScalarField> Foam::viscosityModels::muINonlocal::eta
 (
     const volScalarField& gammaDot,
     const volScalarField& pPlus
-) const
+)
 {
+    correctFluidity(gammaDot, pPlus);
+
     // p+/g wherever that is below eta_max, without dividing by g -> 0
     return pPlus/max(g_, pPlus/etaMax_ + dimensionedScalar("gSmall", g_.dimensions(), VSMALL));
 }
@@ -175,13 +169,6 @@ Foam::viscosityModels::muINonlocal::muINonlocal
 
 
 // * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * * //
-
-void Foam::viscosityModels::muINonlocal::correct()
-{
-    correctFluidity();
-    muI::correct();
-}
-
 
 bool Foam::viscosityModels::muINonlocal::read
 (

@@ -119,15 +119,19 @@ class muINonlocal
 
         void readNonlocalCoeffs();
 
-        //- Solve for g with the current p and U
-        void correctFluidity();
+        //- Solve for g with the bounded shear rate and p+
+        void correctFluidity
+        (
+            const volScalarField& gammaDot,
+            const volScalarField& pPlus
+        );
 
-        //- eta = p+/g
+        //- Solve for g, then eta = p+/g
         virtual tmp<volScalarField> eta
         (
             const volScalarField& gammaDot,
             const volScalarField& pPlus
-        ) const;
+        );
 
 
 public:
@@ -158,9 +162,6 @@ public:
         {
             return g_;
         }
-
-        //- Solve the fluidity equation, then correct the viscosity
-        virtual void correct();
 
         //- Read transportProperties dictionary
         virtual bool read(const dictionary& viscosityProperties);
