@@ -13,12 +13,14 @@ Variants (--variants):
   granular-predictor           predictor on, PISO, the whole mu(I) stress implicit
   granular-predictor-bounded   the same, the step bounded by maxViscousNo 40
   granular-point-implicit      predictor on, the yielded cells point-implicit
+  dilatancy, nonlocal, both    granularInterFoam's defaults with that model, after
+                               a base-model spin-up to t = 15 (the extension study's)
 
 Each (variant, resolution, max dt) is one run of the reference silo (or the
 narrow one). Per variant and resolution the table gives Q, its fit
 uncertainty, the static fraction, steps, the mean step, wall time and wall
 time per unit of simulated time; Q's error against the dt -> 0 value of the
-granular variant at that resolution (first order from its two smallest
+granular variant at that resolution (a model variant's against its own) (first order from its two smallest
 steps where its three smallest are monotone, else its smallest step's Q),
 and for each variant the largest max dt whose Q is within 1% of it.
 Finished runs are reused (an interrupted study resumes). Writes
@@ -44,6 +46,7 @@ import pandas as pd
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from pysilo import case, config, post, run  # noqa: E402
+from pysilo.study import SPIN_UP  # noqa: E402
 
 SILOS = {
     # 46.875 d wide, the reference orifice on 8 cells at 40 across: seconds per run
@@ -68,6 +71,11 @@ VARIANTS = {
     ),
 }
 
+#: variants that run another model than base, at the default numerics; each
+#: is its own time-step reference (the study rows' Q_dt_error of that model)
+MODEL_VARIANTS = {"dilatancy": "dilatancy", "nonlocal": "nonlocal", "both": "both"}
+VARIANTS.update({name: ("granularInterFoam", {}) for name in MODEL_VARIANTS})
+
 DESCRIPTIONS = {
     "interFoam": "stock interFoam with the muI library, momentum predictor off (PISO)",
     "interFoam-predictor": "stock interFoam, momentum predictor on",
@@ -78,6 +86,10 @@ DESCRIPTIONS = {
     "granular-predictor": "predictor on, PISO, the whole mu(I) stress implicit",
     "granular-predictor-bounded": "predictor on, PISO, the step bounded by maxViscousNo 40",
     "granular-point-implicit": "predictor on, PISO, the yielded cells point-implicit",
+    **{
+        name: f"granularInterFoam's defaults, model {model}, after a base spin-up to t = {SPIN_UP:g}"
+        for name, model in MODEL_VARIANTS.items()
+    },
 }
 
 REFERENCE_VARIANT = "granular"
@@ -102,8 +114,14 @@ def one_run(job: tuple) -> dict:
                 "run": {"end_time": args["end_time"]},
                 "numerics": {**numerics, "max_delta_t": dt},
             }
+            if variant in MODEL_VARIANTS:
+                data["run"].update(model=MODEL_VARIANTS[variant], spin_up=SPIN_UP)
             case.write_case(config.from_mapping(data), folder, force=True, solver=solver)
-            record = run.run_case(folder, progress=False, solver=solver)
+            record = (
+                run.run_configured(folder, progress=False)
+                if variant in MODEL_VARIANTS
+                else run.run_case(folder, progress=False, solver=solver)
+            )
             post.post_process(folder, cost=record.to_dict())
         results = json.loads(results_file.read_text())
     except (run.RunError, post.PostError, OSError) as exc:
@@ -141,35 +159,51 @@ def first_order_limit(group: pd.DataFrame) -> tuple[float | None, str]:
     return float(q1 - dt1 * slope_fine), "first-order extrapolation"
 
 
+def _judge(table: pd.DataFrame, cells: int, reference: str, judged: list[str]) -> list[str]:
+    """Fill Q_dt0 and error of the `judged` variants' rows at `cells` against
+    `reference`'s dt -> 0 value; the summary lines."""
+    at_level = table[table.cells_across == cells]
+    ref = at_level[at_level.variant == reference]
+    q0, how = first_order_limit(ref) if len(ref) else (None, "none")
+    if q0 is None:
+        return [f"{cells} across: no dt -> 0 value ({reference} needs two steps)"]
+    lines = [f"{cells} across: reference Q ({how}, {reference}) = {q0:.4f}"]
+    mask = (table.cells_across == cells) & table.variant.isin(judged)
+    table.loc[mask, "Q_dt0"] = q0
+    table.loc[mask, "error"] = (table.loc[mask, "Q"] - q0) / q0
+    for variant, group in table[mask & (table.status == "completed")].groupby("variant"):
+        own, _ = first_order_limit(group)
+        # the reference run itself does not count
+        others = group[group.Q != q0] if how.startswith("smallest") else group
+        within = others[(others.Q - q0).abs() <= TOLERANCE * q0]
+        largest = float(within.max_dt.max()) if len(within) else None
+        lines.append(f"  {variant}: own dt -> 0 value {own:.4f}" if own is not None else f"  {variant}: own dt -> 0 value -")
+        lines.append(
+            f"  {variant}: largest max dt within {TOLERANCE:.0%}: " + (f"{largest:g}" if largest else "none of those run")
+        )
+    return lines
+
+
 def summarise(table: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
     table = table.copy()
     lines = []
     if "Q" not in table:
         return table, ["no run completed"]
     for cells, at_level in table.groupby("cells_across"):
-        ref = at_level[at_level.variant == REFERENCE_VARIANT]
-        q0, how = first_order_limit(ref) if len(ref) else (None, "none")
-        if q0 is None:
-            lines.append(f"{cells} across: no dt -> 0 value ({REFERENCE_VARIANT} needs two steps)")
-            continue
-        mask = table.cells_across == cells
-        table.loc[mask, "Q_dt0"] = q0
-        table.loc[mask, "error"] = (table.loc[mask, "Q"] - q0) / q0
-        lines.append(f"{cells} across: reference Q ({how}, {REFERENCE_VARIANT}) = {q0:.4f}")
+        for reference in (REFERENCE_VARIANT, *MODEL_VARIANTS):
+            # a model variant is measured against its own small-step limit;
+            # every coupling variant against the default's
+            judged = [reference] if reference in MODEL_VARIANTS else sorted(
+                set(at_level.variant) - set(MODEL_VARIANTS)
+            )
+            if reference in MODEL_VARIANTS and reference not in set(at_level.variant):
+                continue
+            lines += _judge(table, cells, reference, judged)
         largest = {}
-        for variant, group in table[mask & (table.status == "completed")].groupby("variant"):
-            own, _ = first_order_limit(group)
-            # the reference run itself does not count
-            others = group[group.Q != q0] if how.startswith("smallest") else group
-            within = others[(others.Q - q0).abs() <= TOLERANCE * q0]
+        for variant in ("granular", "interFoam"):
+            rows = table[(table.cells_across == cells) & (table.variant == variant) & (table.status == "completed")]
+            within = rows[(rows.error.abs() <= TOLERANCE) & (rows.Q != rows.Q_dt0)] if "error" in rows else rows[:0]
             largest[variant] = float(within.max_dt.max()) if len(within) else None
-            lines.append(
-                f"  {variant}: own dt -> 0 value {own:.4f}" if own is not None else f"  {variant}: own dt -> 0 value -"
-            )
-            lines.append(
-                f"  {variant}: largest max dt within {TOLERANCE:.0%}: "
-                + (f"{largest[variant]:g}" if largest[variant] else "none of those run")
-            )
         if largest.get("granular") and largest.get("interFoam"):
             lines.append(
                 f"  ratio granular / interFoam of those steps: {largest['granular'] / largest['interFoam']:.2f}"
@@ -184,7 +218,8 @@ def markdown(table: pd.DataFrame, lines: list[str], args: argparse.Namespace) ->
         "# Time-step study (generated by benchmarks/timestep_study.py)",
         "",
         f"Silo: {args.silo}, insert {args.shape}, {'half domain, ' if args.half else ''}t = 0 to {args.end_time:g}.",
-        f"Error: against the reference Q of `{REFERENCE_VARIANT}` at the same resolution (below the table).",
+        f"Error: against the reference Q of `{REFERENCE_VARIANT}` at the same resolution; a model variant's "
+        "(dilatancy, nonlocal, both) against its own (below the table).",
         "Wall times are as measured, with up to five runs sharing the machine's 2 cores: they do not "
         "compare between rows.",
         "",

@@ -171,7 +171,7 @@ def _add_case_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--shape", help="insert shape (overrides the file)")
     parser.add_argument("--resolution", type=int, help="cells across the silo (default 128)")
     parser.add_argument("--end-time", type=float, help="simulated end time")
-    parser.add_argument("--model", help="rheology: base | nonlocal (| dilatancy | both, experimental)")
+    parser.add_argument("--model", help="rheology: base | dilatancy | nonlocal | both")
     parser.add_argument(
         "--set", action="append", metavar="SECTION.NAME=VALUE",
         help="any configuration key, e.g. --set insert.gap=10 --set silo.fill_height=100",

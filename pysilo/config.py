@@ -13,7 +13,6 @@ File form (YAML or TOML), every key optional:
 from __future__ import annotations
 
 import dataclasses
-import os
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -26,10 +25,6 @@ from .geometry import GeometryError, Insert, Scene, Silo
 from .mesh import MeshSettings, mesh_values
 from .rheology import MuIParameters
 from .numerics import ETA_AIR, MODELS, Numerics
-
-#: Models whose results are not yet trustworthy: refused unless asked for
-#: with PYSILO_EXPERIMENTAL=1 (the pseudo-dilatancy, docs/dilatancy.md).
-EXPERIMENTAL_MODELS = ("dilatancy", "both")
 
 #: The default numerics of silo runs, from benchmarks/timestep_study.py
 #: (docs/coupling.md): the momentum predictor off (its implicit mu(I) stress
@@ -79,12 +74,6 @@ class RunConfig:
             raise ConfigError(
                 f"run.model = {self.model!r} is unknown; allowed: {', '.join(MODELS)}"
             )
-        if self.model in EXPERIMENTAL_MODELS and os.environ.get("PYSILO_EXPERIMENTAL") != "1":
-            raise ConfigError(
-                f"run.model = {self.model!r} uses the pseudo-dilatancy, which does not yet give a "
-                "usable discharge (docs/dilatancy.md); allowed: base, nonlocal "
-                "(set PYSILO_EXPERIMENTAL=1 to run it anyway)"
-            )
         if not isinstance(self.stop_tolerance, (int, float)) or not 0 <= self.stop_tolerance < 1:
             raise ConfigError(
                 f"run.stop_tolerance = {self.stop_tolerance!r} must be in [0, 1) (0: run to end_time)"
@@ -108,7 +97,7 @@ class RunConfig:
             raise ConfigError(
                 f"rheology.phi_min = {r.phi_min!r} must be in (0, phi_max = {r.phi_max}]"
             )
-        for name in ("phi_grad", "A", "g_insert"):
+        for name in ("phi_grad", "relaxation_strain", "dilatation_bound", "A", "g_insert"):
             value = getattr(r, name)
             if not isinstance(value, (int, float)) or value < 0:
                 raise ConfigError(f"rheology.{name} = {value!r} must be a number >= 0")

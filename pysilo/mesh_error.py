@@ -15,7 +15,8 @@ from .foam import PROJECT_ROOT
 LADDER = PROJECT_ROOT / "docs" / "speed-vs-error.csv"
 TIMESTEP_STUDY = PROJECT_ROOT / "docs" / "timestep-study.csv"
 
-#: The time-step study's variant that runs pysilo's default numerics
+#: The time-step study's variant that runs pysilo's default numerics with
+#: the base model; the other models' variants are named after the model
 DEFAULT_VARIANT = "granular"
 
 
@@ -43,19 +44,22 @@ def known_error(
 
 
 @lru_cache(maxsize=4)
-def _timestep_study(path: Path) -> dict[tuple[int, float], float]:
+def _timestep_study(path: Path) -> dict[tuple[str, int, float], float]:
     if not path.is_file():
         return {}
     with open(path, newline="") as handle:
         return {
-            (int(row["cells_across"]), round(float(row["max_dt"]), 12)): float(row["error"])
+            (row["variant"], int(row["cells_across"]), round(float(row["max_dt"]), 12)): float(row["error"])
             for row in csv.DictReader(handle)
-            if row["variant"] == DEFAULT_VARIANT and row.get("error") not in (None, "")
+            if row.get("error") not in (None, "")
         }
 
 
-def known_dt_error(cells_across: int, max_delta_t: float, path: Path = TIMESTEP_STUDY) -> float | None:
+def known_dt_error(
+    cells_across: int, max_delta_t: float, model: str = "base", path: Path = TIMESTEP_STUDY
+) -> float | None:
     """Q's measured signed relative time-step error of pysilo's default
-    numerics at this resolution (uniform mesh) and maximum dt, or None where
-    the study did not run it."""
-    return _timestep_study(Path(path)).get((int(cells_across), round(float(max_delta_t), 12)))
+    numerics with this model at this resolution (uniform mesh) and maximum
+    dt, or None where the study did not run it."""
+    variant = DEFAULT_VARIANT if model == "base" else model
+    return _timestep_study(Path(path)).get((variant, int(cells_across), round(float(max_delta_t), 12)))

@@ -88,6 +88,8 @@ def transport_values(
         "phi_max": params.phi_max,
         "phi_min": params.phi_min,
         "phi_grad": params.phi_grad,
+        "relaxation_strain": params.relaxation_strain,
+        "dilatation_bound": params.dilatation_bound,
         "A": params.A,
         "g_insert": params.g_insert,
         "mu_s": params.mu_s,

@@ -33,6 +33,8 @@ class MuIParameters:
     rho_air: float = 1.7e-3
     phi_min: float = 0.2
     phi_grad: float = 0.2
+    relaxation_strain: float = 0.1
+    dilatation_bound: float = 0.2
     A: float = 0.5
     g_insert: float = 1e-3
 

@@ -28,7 +28,7 @@ import yaml
 from . import case as case_module
 from . import config as config_module
 from . import post, run
-from .config import EXPERIMENTAL_MODELS, MODELS
+from .config import MODELS
 from .mesh_error import known_dt_error, known_error
 
 SHAPES = ["none", "diamond", "square", "circle", "triangle_up", "triangle_down"]
@@ -37,22 +37,15 @@ SHAPES = ["none", "diamond", "square", "circle", "triangle_up", "triangle_down"]
 SPIN_UP = 15.0
 
 
-def _extension_models() -> list[str]:
-    """The models of the extension study: the experimental ones only on request."""
-    experimental = os.environ.get("PYSILO_EXPERIMENTAL") == "1"
-    return [m for m in MODELS if experimental or m not in EXPERIMENTAL_MODELS]
-
-
 def preset(name: str) -> dict[str, Any]:
-    """A study's preset grid (SPEC 7). The extension study runs base and
-    nonlocal; dilatancy and both join with PYSILO_EXPERIMENTAL=1
-    (docs/dilatancy.md). Extensions start after a base-model spin-up."""
+    """A study's preset grid (SPEC 7). The extensions start after a
+    base-model spin-up."""
     presets: dict[str, dict[str, Any]] = {
         "shapes": {"base": {}, "grid": {"insert.shape": SHAPES}},
         # the extensions start from the base model's flow (run.spin_up)
         "extensions": {
             "base": {"run": {"spin_up": SPIN_UP}},
-            "grid": {"insert.shape": SHAPES, "run.model": _extension_models()},
+            "grid": {"insert.shape": SHAPES, "run.model": list(MODELS)},
         },
         "sizes": {
             "base": {"insert": {"shape": "diamond", "top": None}, "run": {"spin_up": SPIN_UP}},
@@ -276,13 +269,14 @@ def _row(spec: CaseSpec, results: Mapping[str, Any]) -> dict[str, Any]:
             results["config"]["mesh"].get("orifice_refinement", 0),
         ),
         # measured by benchmarks/timestep_study.py for the default numerics
-        "Q_dt_error": _dt_error(results["config"]),
+        "Q_dt_error": _dt_error(results["config"], results.get("model", "base")),
     }
 
 
-def _dt_error(config: dict[str, Any]) -> float | None:
+def _dt_error(config: dict[str, Any], model: str) -> float | None:
     """The time-step error measured for these settings: only for the default
-    coupling (the study's `granular` variant) on a uniform mesh."""
+    coupling on a uniform mesh, each model's own (the time-step study's
+    `granular` variant for base, the model's name for the others)."""
     numerics, mesh = config["numerics"], config["mesh"]
     default = config_module.SILO_NUMERICS
     coupling = ("momentum_predictor", "consistent", "consistent_max_ratio", "max_viscous_number")
@@ -292,7 +286,7 @@ def _dt_error(config: dict[str, Any]) -> float | None:
         return None
     if mesh.get("orifice_refinement", 0):
         return None
-    return known_dt_error(mesh["cells_across"], numerics["max_delta_t"])
+    return known_dt_error(mesh["cells_across"], numerics["max_delta_t"], model)
 
 
 def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:

@@ -1,11 +1,8 @@
-"""Pseudo-dilatancy in granularInterFoam (SPEC 4), experimental: the base
-model recovered with phi_grad = 0, the grains' mass conserved by the
-transport, and the model refused unless asked for.
-
-What SPEC 4 asks beyond this does not hold yet: the narrow silo's discharge
-runs away after t = 5 and throws grains out of the top (docs/dilatancy.md),
-so the mass balance is checked over the start of the discharge only, and
-there is no coarse-silo Q."""
+"""Pseudo-dilatancy in granularInterFoam (SPEC 4): its parameters checked,
+the base model recovered with phi_grad = 0, the grains' mass conserved over
+a discharge, and a coarse silo's Q against the base model's (printed, not
+asserted: it rests on the relaxation strain and the dilatation bound,
+docs/dilatancy.md)."""
 
 import numpy as np
 import pytest
@@ -17,17 +14,17 @@ from pysilo.rheology import MuIParameters
 NARROW_SILO = dict(width=46.875, height=60.9375, fill_height=50.0, cells_across=40)
 
 
-def test_dilatancy_is_refused_unless_asked_for(monkeypatch):
-    monkeypatch.delenv("PYSILO_EXPERIMENTAL", raising=False)
-    for model in ("dilatancy", "both"):
-        with pytest.raises(config.ConfigError, match=f"run.model = '{model}'.*PYSILO_EXPERIMENTAL"):
-            config.from_mapping({"run": {"model": model}})
-    assert config.from_mapping({"run": {"model": "nonlocal"}}).model == "nonlocal"
+@pytest.mark.parametrize(
+    "name, value, allowed",
+    [("relaxation_strain", -0.1, ">= 0"), ("dilatation_bound", -1.0, ">= 0")],
+)
+def test_dilatancy_parameters_are_checked(name, value, allowed):
+    with pytest.raises(config.ConfigError, match=f"rheology.{name} = {value!r} must be a number {allowed}"):
+        config.from_mapping({"run": {"model": "dilatancy"}, "rheology": {name: value}})
 
 
-def test_phi_grad_zero_reproduces_the_base_model(tmp_path, foam_env, monkeypatch):
+def test_phi_grad_zero_reproduces_the_base_model(tmp_path, foam_env):
     # eight steps, as for A = 0: round-off grows by about 1.5 per step at the onset
-    monkeypatch.setenv("PYSILO_EXPERIMENTAL", "1")
     fields = {}
     for model, params in (("base", MuIParameters()), ("dilatancy", MuIParameters(phi_grad=0.0))):
         result = validation.silo_box(
@@ -43,17 +40,44 @@ def test_phi_grad_zero_reproduces_the_base_model(tmp_path, foam_env, monkeypatch
         assert difference < 1e-8, (name, difference)
 
 
-def test_grain_mass_lost_is_what_left_through_the_orifice(tmp_path, foam_env, monkeypatch):
-    # t = 0 to 4.5: the discharge before the runaway, when grains leave only
-    # through the orifice (measured: equal to 3e-9)
-    monkeypatch.setenv("PYSILO_EXPERIMENTAL", "1")
-    result = validation.silo_box(tmp_path / "case", **NARROW_SILO, end_time=4.5, model="dilatancy")
+def test_grain_mass_lost_is_what_left_through_the_orifice(tmp_path, foam_env):
+    # the narrow silo from rest to t = 30, a third of its grains out
+    result = validation.silo_box(tmp_path / "case", **NARROW_SILO, end_time=30.0, model="dilatancy")
     assert result.finite
     lost = result.grain_mass[0] - result.grain_mass[-1]
     # the outflow table is one value per step: the grain mass flux of that step
     out = np.sum(result.outflow[1:] * np.diff(result.time))
     print(f"\ngrain mass lost {lost:.4f}, out through the orifice {out:.4f}, relative {(out - lost) / lost:+.2e}")
-    assert lost > 5.0  # it discharged
+    assert lost > 0.1 * result.grain_mass[0]  # it discharged
     assert abs(out - lost) <= 0.005 * lost
-    packing = read_field(result.case, "packing", latest_time(result.case))
+    last = latest_time(result.case)
+    packing = read_field(result.case, "packing", last)
     assert packing.min() >= 0.2 - 1e-12 and packing.max() <= 0.6 + 1e-12
+    # the grains dilate where they shear fast (by the orifice), not in the bulk
+    bulk = packing[read_field(result.case, "alpha.granular", last) >= 0.5]
+    print(f"bulk packing: min {bulk.min():.4f}, median {np.median(bulk):.4f}")
+    assert bulk.min() < 0.55 and np.median(bulk) > 0.59
+
+
+@pytest.mark.parametrize("model", ["dilatancy", "both"])
+def test_coarse_silo_discharges_after_a_base_spin_up(tmp_path, foam_env, model):
+    from pysilo import case, post, run
+
+    settings = {
+        "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+        "insert": {"shape": "none"},
+        "mesh": {"cells_across": 40},
+        "run": {"end_time": 40.0, "spin_up": 15.0},
+    }
+    q = {}
+    for name in ("base", model):
+        settings["run"]["model"] = name
+        folder = case.write_case(config.from_mapping(settings), tmp_path / name)
+        record = run.run_configured(folder, progress=False)
+        assert record.status == "completed" and record.reached_time == pytest.approx(40.0)
+        q[name] = post.post_process(folder, cost=record.to_dict())["flow_rate"]
+    assert "relaxation_strain 0.1" in (tmp_path / model / "constant" / "transportProperties").read_text()
+    assert q[model]["window"][0] >= 15.0
+    print(f"\nnarrow silo, {model} after a 15-unit base spin-up: Q = {q[model]['Q']:.3f} "
+          f"+- {q[model]['uncertainty']:.3f}, base {q['base']['Q']:.3f}, ratio {q[model]['Q'] / q['base']['Q']:.3f}")
+    assert q[model]["Q"] > 0

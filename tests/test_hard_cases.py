@@ -26,6 +26,7 @@ HARD_CASES = {
         "run": {"end_time": 10.0},
     },
     "A = 2": {"run": {"model": "nonlocal"}, "rheology": {"A": 2.0}},
+    "phi_grad = 1": {"run": {"model": "dilatancy"}, "rheology": {"phi_grad": 1.0}},
     "maxCo = 1": {"numerics": {"max_co": 1.0, "max_alpha_co": 1.0}},
     "filled to 10 d": {"silo": {"width": 46.875, "height": 60.9375, "fill_height": 10.0}},
 }
@@ -45,16 +46,20 @@ def outcome(folder):
     except run.RunError as failure:
         return {"status": "stopped", "reason": str(failure)}
     settings = config.load(folder / case.CONFIG_NAME)
-    density = settings.rheology.rho_bulk
-    volume = function_object_table(folder, "grainVolume")
+    # with dilatancy the function objects give grain mass, not volume
+    dilatant = settings.model in ("dilatancy", "both")
+    density = 1.0 if dilatant else settings.rheology.rho_bulk
+    volume = function_object_table(folder, "grainMass" if dilatant else "grainVolume")
     flow = function_object_table(folder, "outflow")
     lost = (volume[0, 1] - volume[-1, 1]) * density
     out = np.trapezoid(np.interp(volume[:, 0], flow[:, 0], flow[:, 1]), volume[:, 0]) * density
     last = latest_time(folder)
     alpha = read_field(folder, "alpha.granular", last)
     fields_finite = all(np.isfinite(read_field(folder, n, last)).all() for n in ("U", "p_rgh"))
+    packing = read_field(folder, "packing", last) if dilatant else None
     return {
         "status": "completed",
+        "packing_range": None if packing is None else (float(packing.min()), float(packing.max())),
         "reached": record.reached_time,
         "steps": record.steps,
         "wall_time": record.wall_time,
@@ -79,3 +84,6 @@ def test_hard_case(tmp_path, foam_env, name):
     assert -1e-6 <= low and high <= 1 + 1e-4  # MULES overshoots by up to 3e-5 by the insert
     # grain mass: what left the silo went out through the orifice
     assert abs(result["lost"] * result["balance"]) <= 0.005 * max(result["lost"], 1e-3 * result["fill"])
+    if result["packing_range"] is not None:
+        low, high = result["packing_range"]
+        assert 0.2 - 1e-9 <= low and high <= 0.6 + 1e-9  # phi_min, phi_max

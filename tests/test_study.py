@@ -102,16 +102,9 @@ def test_presets_expand():
     assert len(sizes) == 50  # 5 widths x 5 gaps x base and nonlocal
     assert {c.parameters["run.model"] for c in sizes} == {"base", "nonlocal"}
     extensions = study_module.load_study("extensions").cases()
-    assert len(extensions) == 12
-    assert {c.parameters["run.model"] for c in extensions} == {"base", "nonlocal"}
-    assert all(c.config["run"]["spin_up"] == 15.0 for c in extensions)
-
-
-def test_extension_preset_takes_the_experimental_models_on_request(monkeypatch):
-    monkeypatch.setenv("PYSILO_EXPERIMENTAL", "1")
-    extensions = study_module.load_study("extensions").cases()
+    assert len(extensions) == 24  # 6 shapes x 4 models
     assert {c.parameters["run.model"] for c in extensions} == {"base", "dilatancy", "nonlocal", "both"}
-    assert len(extensions) == 24
+    assert all(c.config["run"]["spin_up"] == 15.0 for c in extensions)
 
 
 def test_sweep_on_a_dask_cluster(tmp_path, foam_env):
@@ -214,8 +207,11 @@ def test_time_step_error_is_looked_up_from_the_study(tmp_path):
         "interFoam,interFoam,128,0.02,20.6,-0.094\n"
         "granular,granularInterFoam,128,0.0025,22.7,\n"
         "granular-bounded,granularInterFoam,128,0.01,22.7,-0.001\n"
+        "dilatancy,granularInterFoam,128,0.02,13.9,0.031\n"
     )
     assert known_dt_error(128, 0.02, path=study) == pytest.approx(-0.094)
+    assert known_dt_error(128, 0.02, "dilatancy", path=study) == pytest.approx(0.031)  # the model's own
+    assert known_dt_error(128, 0.02, "nonlocal", path=study) is None
     assert known_dt_error(128, 0.0025, path=study) is None  # no error column: not measured
     assert known_dt_error(128, 0.01, path=study) is None  # only the default variant counts
     assert known_dt_error(256, 0.02, path=study) is None
@@ -232,11 +228,13 @@ def test_only_the_default_coupling_gets_the_measured_time_step_error():
     measured = known_dt_error(128, SILO_NUMERICS.max_delta_t)
     assert measured is not None and abs(measured) < 0.01  # docs/timestep-study.csv: -0.03%
     default = {"numerics": dataclasses.asdict(SILO_NUMERICS), "mesh": {"cells_across": 128, "orifice_refinement": 0}}
-    assert study._dt_error(default) == pytest.approx(measured)
+    assert study._dt_error(default, "base") == pytest.approx(measured)
     for change in ({"consistent": False}, {"momentum_predictor": True}, {"max_viscous_number": 40.0}):
         other = {**default, "numerics": {**default["numerics"], **change}}
-        assert study._dt_error(other) is None, change
+        assert study._dt_error(other, "base") is None, change
     refined = {**default, "mesh": {"cells_across": 128, "orifice_refinement": 2}}
-    assert study._dt_error(refined) is None
+    assert study._dt_error(refined, "base") is None
     older = {**default, "numerics": {k: v for k, v in default["numerics"].items() if k != "consistent"}}
-    assert study._dt_error(older) is None  # written before the key existed: PISO
+    assert study._dt_error(older, "base") is None  # written before the key existed: PISO
+    # a model the time-step study has not run has no error, not base's
+    assert study._dt_error(default, "no-such-model") is None

@@ -47,15 +47,22 @@ void Foam::granular::pseudoDilatancy::read(const dictionary& dict)
     phiMin_ = dict.get<scalar>("phi_min");
     phiGrad_ = dict.get<scalar>("phi_grad");
     pName_ = dict.getOrDefault<word>("p", "p");
-    rateBound_ = dict.getOrDefault<scalar>("rate_bound", 0.2);
+    dilatationBound_ = dict.getOrDefault<scalar>("dilatation_bound", 0.2);
+    relaxationStrain_ = dict.getOrDefault<scalar>("relaxation_strain", 0.1);
 
-    if (phiMin_ <= 0 || phiMin_ > phiMax_ || phiMax_ > 1 || phiGrad_ < 0)
+    if
+    (
+        phiMin_ <= 0 || phiMin_ > phiMax_ || phiMax_ > 1 || phiGrad_ < 0
+     || relaxationStrain_ < 0 || dilatationBound_ < 0
+    )
     {
         FatalIOErrorInFunction(dict)
-            << "dilatancy needs 0 < phi_min <= phi_max <= 1 and"
-            << " phi_grad >= 0; got phi_min " << phiMin_
+            << "dilatancy needs 0 < phi_min <= phi_max <= 1, phi_grad >= 0"
+            << ", relaxation_strain >= 0 and dilatation_bound >= 0; got phi_min "
+            << phiMin_
             << ", phi_max " << phiMax_ << ", phi_grad " << phiGrad_
-            << exit(FatalIOError);
+            << ", relaxation_strain " << relaxationStrain_
+            << ", dilatation_bound " << dilatationBound_ << exit(FatalIOError);
     }
 
     const dictionary& phaseDict = mixture_.subDict(mixture_.phase1Name());
@@ -165,7 +172,8 @@ Foam::granular::pseudoDilatancy::pseudoDilatancy
     phiMax_(1),
     phiMin_(1),
     phiGrad_(0),
-    rateBound_(0.2),
+    dilatationBound_(0.2),
+    relaxationStrain_(0),
     d_("d", dimLength, 1),
     rhoS_("rho_s", dimDensity, 1),
     pName_("p")
@@ -175,7 +183,8 @@ Foam::granular::pseudoDilatancy::pseudoDilatancy
     if (active_)
     {
         Info<< "Pseudo-dilatancy: phi_max " << phiMax_ << ", phi_min "
-            << phiMin_ << ", phi_grad " << phiGrad_ << endl;
+            << phiMin_ << ", phi_grad " << phiGrad_ << ", relaxation strain "
+            << relaxationStrain_ << endl;
         allocate();
     }
 }
@@ -218,24 +227,31 @@ void Foam::granular::pseudoDilatancy::correct()
         )*densityContrast
     );
 
-    // The dilatation that takes each cell's grains from the density they
-    // arrived with (rho_1 at the old time, itself transported) to rho1Eq in
-    // this step: D(rho_1)/Dt = (rho1Eq - rho_1)/dt, bounded by the shear rate
-    // (a dilatancy angle of at most 45 degrees). The bound leaves steady flow
-    // alone, where u.grad(ln rho_1) is far below |gd|, and stops the start-up
-    // from dilating a cell within one step, whose impulsive pressure would
-    // feed back on I and diverge.
+    // The grains relax towards rho1Eq over a shear strain gamma_c,
+    // D(rho_1)/Dt = (rho1Eq - rho_1)|gd|/gamma_c, taken implicitly over the
+    // step from the density they arrived with (rho_1 at the old time, itself
+    // transported): a relaxation rate |gd|/(gamma_c + |gd| dt). With
+    // gamma_c = 0 they reach rho1Eq within the step, a relaxation time of
+    // dt: Q then falls with dt and has no small-step limit
+    // (docs/dilatancy.md). The rate is bounded by dilatation_bound |gd| (a
+    // dilatancy angle), which stops the start-up from dilating a cell
+    // within one step, whose impulsive pressure would feed back on I.
     const volScalarField& alpha1 = mixture_.alpha1();
     const volScalarField& rho1Old = rho1_->oldTime();
     const dimensionedScalar deltaT(mesh.time().deltaT());
+    const volScalarField relaxationRate
+    (
+        gammaDot
+       /(relaxationStrain_ + gammaDot*deltaT + dimensionedScalar("small", dimless, VSMALL))
+    );
 
     // Only the bulk (alpha >= 0.5) dilates: an interface cell's shear rate
     // is mostly the air's
     const volScalarField bulk(pos0(alpha1 - 0.5));
     volScalarField& dilatation = dilatation_();
-    dilatation = -bulk*(rho1Eq - rho1Old)/(rho1Old*deltaT);
-    const volScalarField rateBound(rateBound_*bulk*gammaDot);
-    dilatation = max(min(dilatation, rateBound), -rateBound);
+    dilatation = -bulk*(rho1Eq - rho1Old)/rho1Old*relaxationRate;
+    const volScalarField dilatationBound(dilatationBound_*bulk*gammaDot);
+    dilatation = max(min(dilatation, dilatationBound), -dilatationBound);
 
     // d(dilatation)/dp, through rho1Eq's packing, which grows with p as
     // d(phi)/dp = phi_grad I/(2 p) where neither it nor the bound is
@@ -244,8 +260,8 @@ void Foam::granular::pseudoDilatancy::correct()
     const volScalarField::Internal& pInt = p();
     const scalarField& Ic = I.primitiveField();
     const scalarField& gd = gammaDot.primitiveField();
+    const scalarField& rate = relaxationRate.primitiveField();
     scalarField& dSdp = dilatationPressureDerivative_().primitiveFieldRef();
-    const scalar rDeltaT = 1/deltaT.value();
 
     forAll(dSdp, celli)
     {
@@ -253,11 +269,11 @@ void Foam::granular::pseudoDilatancy::correct()
             alpha1[celli] >= 0.5
          && phiMax_ - phiGrad_*Ic[celli] > phiMin_
          && pInt[celli] > SMALL
-         && mag(dilatation[celli]) < rateBound_*gd[celli];
+         && mag(dilatation[celli]) < dilatationBound_*gd[celli];
 
         dSdp[celli] =
             free
-          ? -1/rho1Old[celli]*densityContrast.value()*rDeltaT
+          ? -1/rho1Old[celli]*densityContrast.value()*rate[celli]
            *phiGrad_*Ic[celli]/(2*pInt[celli])
           : 0;
     }

@@ -33,10 +33,6 @@ Description
         phi   = max(phi_max - phi_grad I, phi_min)
         rho_1 = phi rho_s + (1 - phi) rho_air
 
-    EXPERIMENTAL: it does not yet give a usable silo discharge (the bulk
-    runs away to phi_min within the first 10 time units); docs/dilatancy.md
-    has what was tried and measured. pysilo only selects it on request.
-
     Mass conservation of the phase, d(alpha rho_1)/dt + div(alpha rho_1 u)
     = 0, with an incompressible air, gives
 
@@ -51,11 +47,17 @@ Description
     (upwind rho_1), so it is conserved exactly up to the bounds on rho_1;
     rho_1 = (alpha rho_1)/alpha. Each outer corrector sets the bulk's
     dilatation (alpha >= 0.5; none in interface cells, whose shear rate is
-    the air's) so that the cells' grains reach the density the local I
-    calls for within the step, D(rho_1)/Dt = (rho_1(I) - rho_1)/dt,
-    bounded by rate_bound |gd| (a dilatancy angle; default 0.2), and linear
-    in p through d(rho_1(I))/dp, which the pressure equation takes
-    implicitly, as a compressible solver its psi.
+    the air's) so that the cells' grains relax towards the density the
+    local I calls for over a shear strain gamma_c (relaxation_strain),
+
+        D(rho_1)/Dt = (rho_1(I) - rho_1) |gd|/gamma_c,
+
+    taken implicitly over the step, bounded by dilatation_bound |gd| (the
+    tangent of a largest dilatancy angle), and linear in p through
+    d(rho_1(I))/dp, which the pressure equation takes implicitly, as a
+    compressible solver its psi. gamma_c = 0 is phi = phi(I) within each
+    step; with it Q falls with the time step without a limit
+    (docs/dilatancy.md).
 
     The mixture's viscosity is a kinematic nu divided by the phase's
     constant "rho", so the viscous stress is given the density the mixture
@@ -69,7 +71,8 @@ Description
         phi_max     0.6;
         phi_min     0.2;
         phi_grad    0.2;
-        rate_bound  0.2;    // optional
+        dilatation_bound 0.2;    // optional
+        relaxation_strain 0.1;   // optional
     }
     \endverbatim
     d and rho_s are the granular phase's own (its <transportModel>Coeffs),
@@ -116,7 +119,8 @@ class pseudoDilatancy
         scalar phiMax_;
         scalar phiMin_;
         scalar phiGrad_;
-        scalar rateBound_;
+        scalar dilatationBound_;
+        scalar relaxationStrain_;
         dimensionedScalar d_;
         dimensionedScalar rhoS_;
         word pName_;
