@@ -92,7 +92,12 @@ def main() -> int:
     parser.add_argument("--levels", nargs="+", type=int, default=[128, 192, 256, 384])
     parser.add_argument(
         "--orifice-levels", nargs="*", type=int, default=[],
-        help="also run the coarsest level with these levels of orifice refinement (against the same reference)",
+        help="also run the coarsest level (or --refined-levels) with these levels of orifice refinement "
+        "(against the same reference)",
+    )
+    parser.add_argument(
+        "--refined-levels", nargs="*", type=int, default=None,
+        help="the cells-across levels that get --orifice-levels (default: the coarsest)",
     )
     parser.add_argument("--spin-up", type=float, default=15.0, help="run.spin_up of the extensions")
     parser.add_argument("--half", action="store_true", help="half domains (symmetric scenes)")
@@ -102,11 +107,12 @@ def main() -> int:
     parser.add_argument("--docs", type=Path, default=Path("docs"))
     args = parser.parse_args()
 
-    coarsest = min(args.levels)
+    refined_levels = args.refined_levels if args.refined_levels is not None else [min(args.levels)]
     jobs = [
         (s, m, n, k, args.half, args.end_time, args.spin_up, str(args.root))
         for s in args.shapes for m in args.models
-        for n, k in [(n, 0) for n in sorted(args.levels, reverse=True)] + [(coarsest, k) for k in args.orifice_levels if k]
+        for n, k in [(n, 0) for n in sorted(args.levels, reverse=True)]
+        + [(n, k) for n in refined_levels for k in args.orifice_levels if k]
     ]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         rows = list(pool.map(one_level, jobs))
@@ -163,9 +169,10 @@ def main() -> int:
 
     fig, ax = plt.subplots(figsize=(5.5, 4))
     for (shape, model, levels), group in table.groupby(["shape", "model", "orifice_refinement"]):
+        group = group.sort_values("cells_across")
         refined = levels > 0
         ax.loglog(
-            group.wall_time, group.Q_error.clip(lower=1e-5), "s" if refined else "o-",
+            group.wall_time, group.Q_error.clip(lower=1e-5), "s--" if refined else "o-",
             label=f"{shape}, {model}" + (f", +{levels} orifice levels" if refined else ""),
         )
         for _, r in group.iterrows():

@@ -8,6 +8,7 @@ Variants (--variants):
   granular                     granularInterFoam at pysilo's defaults (predictor off,
                                SIMPLEC with consistentMaxRatio 1e4)
   granular-piso                predictor off, PISO (interFoam's coupling)
+  granular-ncorr2              the defaults with 2 pressure correctors instead of 3
   granular-bounded             PISO, the step bounded by maxViscousNo 40
   granular-simplec10           SIMPLEC with pimpleFoam's mobility cap of 10
   granular-predictor           predictor on, PISO, the whole mu(I) stress implicit
@@ -60,6 +61,7 @@ VARIANTS = {
     "interFoam-predictor": ("interFoam", {"momentum_predictor": True}),
     "granular": ("granularInterFoam", {}),
     "granular-piso": ("granularInterFoam", {"consistent": False}),
+    "granular-ncorr2": ("granularInterFoam", {"n_correctors": 2}),
     "granular-bounded": ("granularInterFoam", {"consistent": False, "max_viscous_number": 40.0}),
     "granular-simplec10": ("granularInterFoam", {"consistent": True, "consistent_max_ratio": 10.0}),
     "granular-predictor": ("granularInterFoam", {"momentum_predictor": True, "consistent": False}),
@@ -81,6 +83,7 @@ DESCRIPTIONS = {
     "interFoam-predictor": "stock interFoam, momentum predictor on",
     "granular": "granularInterFoam at pysilo's defaults: predictor off, SIMPLEC with consistentMaxRatio 1e4",
     "granular-piso": "granularInterFoam with PISO (interFoam's coupling), predictor off",
+    "granular-ncorr2": "the defaults with 2 pressure correctors instead of 3",
     "granular-bounded": "PISO, the step bounded by maxViscousNo 40",
     "granular-simplec10": "SIMPLEC with pimpleFoam's mobility cap of 10",
     "granular-predictor": "predictor on, PISO, the whole mu(I) stress implicit",

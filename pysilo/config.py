@@ -7,7 +7,7 @@ File form (YAML or TOML), every key optional:
     mesh:     {cells_across: 128, refinement: 1}
     rheology: {mu_s: 0.62, dmu: 0.48, I_0: 0.6, eta_max: 1800, phi_max: 0.6, ...}
     numerics: {momentum_predictor: false, max_co: 0.5, max_delta_t: 0.02, ...}
-    run:      {end_time: 80, eta_air: 0.001, model: base, stop_tolerance: 0}
+    run:      {end_time: 80, eta_air: 0.001, model: base, stop_tolerance: 0.01}
 """
 
 from __future__ import annotations
@@ -37,6 +37,13 @@ SILO_NUMERICS = Numerics(
 
 
 
+#: The default max dt of the models with the nonlocal fluidity, where the
+#: file sets none: at SILO_NUMERICS' 0.02 the reference silo's nonlocal Q is
+#: 16% below its small-step value, at 0.01 within 1% of it
+#: (benchmarks/timestep_study.py, docs/timestep-study.md)
+NONLOCAL_MAX_DELTA_T = 0.01
+
+
 class ConfigError(ValueError):
     """A configuration that cannot run; the message names the key and the value."""
 
@@ -50,8 +57,10 @@ class RunConfig:
     end_time: float = 80.0
     eta_air: float = ETA_AIR
     model: str = "base"
-    stop_tolerance: float = 0.0
-    """Stop once Q has converged within this relative tolerance (0: run to end_time)."""
+    stop_tolerance: float = 0.01
+    """Stop once Q has converged within this relative tolerance (0: run to
+    end_time). 0.01 stopped the default diamond at t = 35 with Q 0.02% from
+    its value at t = 80 (README)."""
     spin_up: float = 0.0
     """Simulated time run with the base model before the extension takes over
     (0: the extension from rest; nothing for the base model itself). From rest
@@ -156,7 +165,7 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
         ),
         mesh=_build("mesh", MeshSettings, data.get("mesh", {})),
         rheology=_build("rheology", MuIParameters, data.get("rheology", {})),
-        numerics=_build("numerics", Numerics, {**dataclasses.asdict(SILO_NUMERICS), **data.get("numerics", {})}),
+        numerics=_build("numerics", Numerics, {**_default_numerics(run.get("model")), **data.get("numerics", {})}),
         end_time=run.get("end_time", RunConfig.end_time),
         eta_air=run.get("eta_air", RunConfig.eta_air),
         model=run.get("model", RunConfig.model),
@@ -164,6 +173,13 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
         spin_up=run.get("spin_up", RunConfig.spin_up),
     )
     return config.validate()
+
+
+def _default_numerics(model: Any) -> dict[str, Any]:
+    defaults = dataclasses.asdict(SILO_NUMERICS)
+    if model in ("nonlocal", "both"):
+        defaults["max_delta_t"] = NONLOCAL_MAX_DELTA_T
+    return defaults
 
 
 def load(path: Path) -> RunConfig:

@@ -56,3 +56,14 @@ def test_bad_configurations_are_named(data, message):
 def test_missing_file(tmp_path):
     with pytest.raises(ConfigError, match="does not exist"):
         config.load(tmp_path / "nope.yaml")
+
+
+def test_the_nonlocal_models_default_to_a_smaller_step():
+    # docs/timestep-study.md: at max dt 0.02 the nonlocal Q is 16% low
+    for model, expected in (("base", 0.02), ("dilatancy", 0.02), ("nonlocal", 0.01), ("both", 0.01)):
+        assert config.from_mapping({"run": {"model": model}}).numerics.max_delta_t == expected, model
+    chosen = config.from_mapping({"run": {"model": "nonlocal"}, "numerics": {"max_delta_t": 0.02}})
+    assert chosen.numerics.max_delta_t == 0.02  # the file's own step wins
+    # a saved configuration reads back the same
+    saved = config.from_mapping(config.from_mapping({"run": {"model": "both"}}).to_mapping())
+    assert saved.numerics.max_delta_t == 0.01

@@ -173,7 +173,7 @@ Foam::granular::pseudoDilatancy::pseudoDilatancy
     phiMin_(1),
     phiGrad_(0),
     dilatationBound_(0.2),
-    relaxationStrain_(0),
+    relaxationStrain_(0.1),
     d_("d", dimLength, 1),
     rhoS_("rho_s", dimDensity, 1),
     pName_("p")
@@ -184,7 +184,8 @@ Foam::granular::pseudoDilatancy::pseudoDilatancy
     {
         Info<< "Pseudo-dilatancy: phi_max " << phiMax_ << ", phi_min "
             << phiMin_ << ", phi_grad " << phiGrad_ << ", relaxation strain "
-            << relaxationStrain_ << endl;
+            << relaxationStrain_ << ", dilatation bound " << dilatationBound_
+            << endl;
         allocate();
     }
 }
