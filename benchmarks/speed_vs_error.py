@@ -37,8 +37,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from pysilo import case, config, post, run  # noqa: E402
 
 
-def one_level(job: tuple[str, str, int, int, bool, float, float, str]) -> dict:
-    shape, model, cells, orifice_levels, half, end_time, spin_up, root = job
+def one_level(job: tuple[str, str, int, int, bool, float, float, str, bool]) -> dict | None:
+    shape, model, cells, orifice_levels, half, end_time, spin_up, root, no_run = job
     refined = f"-orifice{orifice_levels}" if orifice_levels else ""
     folder = Path(root) / f"{shape}-{model}-{cells}{refined}{'-half' if half else ''}"
     row = {
@@ -46,6 +46,8 @@ def one_level(job: tuple[str, str, int, int, bool, float, float, str]) -> dict:
         "half": half, "end_time": end_time,
     }
     results_file = folder / "results.json"
+    if not results_file.is_file() and no_run:
+        return None
     if not results_file.is_file():
         data = {
             "insert": {"shape": shape},
@@ -105,17 +107,21 @@ def main() -> int:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--root", type=Path, default=Path("runs/speed-vs-error"))
     parser.add_argument("--docs", type=Path, default=Path("docs"))
+    parser.add_argument(
+        "--no-run", action="store_true",
+        help="only tabulate the levels already finished (to table several invocations' runs together)",
+    )
     args = parser.parse_args()
 
     refined_levels = args.refined_levels if args.refined_levels is not None else [min(args.levels)]
     jobs = [
-        (s, m, n, k, args.half, args.end_time, args.spin_up, str(args.root))
+        (s, m, n, k, args.half, args.end_time, args.spin_up, str(args.root), args.no_run)
         for s in args.shapes for m in args.models
         for n, k in [(n, 0) for n in sorted(args.levels, reverse=True)]
         + [(n, k) for n in refined_levels for k in args.orifice_levels if k]
     ]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        rows = list(pool.map(one_level, jobs))
+        rows = [row for row in pool.map(one_level, jobs) if row is not None]
     table = pd.DataFrame(rows).sort_values(["shape", "model", "orifice_refinement", "cells_across"])
 
     width = 150.0

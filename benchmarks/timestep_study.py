@@ -102,8 +102,9 @@ TOLERANCE = 0.01
 def one_run(job: tuple) -> dict:
     variant, cells, dt, args = job
     solver, numerics = VARIANTS[variant]
-    folder = Path(args["dir"]) / f"{variant}-{cells}-dt{dt:g}"
-    row = {"variant": variant, "solver": solver, "cells_across": cells, "max_dt": dt}
+    levels = args["orifice_refinement"]
+    folder = Path(args["dir"]) / (f"{variant}-{cells}" + (f"-orifice{levels}" if levels else "") + f"-dt{dt:g}")
+    row = {"variant": variant, "solver": solver, "cells_across": cells, "orifice_refinement": levels, "max_dt": dt}
     results_file = folder / "results.json"
     try:
         if not results_file.is_file() and args.get("no_run"):
@@ -113,7 +114,7 @@ def one_run(job: tuple) -> dict:
             data = {
                 **SILOS[args["silo"]],
                 "insert": {"shape": args["shape"]},
-                "mesh": {"cells_across": cells, "half": args["half"]},
+                "mesh": {"cells_across": cells, "half": args["half"], "orifice_refinement": levels},
                 "run": {"end_time": args["end_time"]},
                 "numerics": {**numerics, "max_delta_t": dt},
             }
@@ -162,16 +163,16 @@ def first_order_limit(group: pd.DataFrame) -> tuple[float | None, str]:
     return float(q1 - dt1 * slope_fine), "first-order extrapolation"
 
 
-def _judge(table: pd.DataFrame, cells: int, reference: str, judged: list[str]) -> list[str]:
-    """Fill Q_dt0 and error of the `judged` variants' rows at `cells` against
-    `reference`'s dt -> 0 value; the summary lines."""
-    at_level = table[table.cells_across == cells]
-    ref = at_level[at_level.variant == reference]
+def _judge(table: pd.DataFrame, level: pd.Series, name: str, reference: str, judged: list[str]) -> list[str]:
+    """Fill Q_dt0 and error of the `judged` variants' rows on the mesh
+    `level` (a mask of table) against `reference`'s dt -> 0 value; the
+    summary lines."""
+    ref = table[level & (table.variant == reference)]
     q0, how = first_order_limit(ref) if len(ref) else (None, "none")
     if q0 is None:
-        return [f"{cells} across: no dt -> 0 value ({reference} needs two steps)"]
-    lines = [f"{cells} across: reference Q ({how}, {reference}) = {q0:.4f}"]
-    mask = (table.cells_across == cells) & table.variant.isin(judged)
+        return [f"{name}: no dt -> 0 value ({reference} needs two steps)"]
+    lines = [f"{name}: reference Q ({how}, {reference}) = {q0:.4f}"]
+    mask = level & table.variant.isin(judged)
     table.loc[mask, "Q_dt0"] = q0
     table.loc[mask, "error"] = (table.loc[mask, "Q"] - q0) / q0
     for variant, group in table[mask & (table.status == "completed")].groupby("variant"):
@@ -192,7 +193,12 @@ def summarise(table: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
     lines = []
     if "Q" not in table:
         return table, ["no run completed"]
-    for cells, at_level in table.groupby("cells_across"):
+    if "orifice_refinement" not in table:
+        table["orifice_refinement"] = 0
+    table["orifice_refinement"] = table.orifice_refinement.fillna(0).astype(int)
+    for (cells, levels), at_level in table.groupby(["cells_across", "orifice_refinement"]):
+        level = (table.cells_across == cells) & (table.orifice_refinement == levels)
+        name = f"{cells} across" + (f" + {levels} orifice levels" if levels else "")
         for reference in (REFERENCE_VARIANT, *MODEL_VARIANTS):
             # a model variant is measured against its own small-step limit;
             # every coupling variant against the default's
@@ -201,10 +207,10 @@ def summarise(table: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
             )
             if reference in MODEL_VARIANTS and reference not in set(at_level.variant):
                 continue
-            lines += _judge(table, cells, reference, judged)
+            lines += _judge(table, level, name, reference, judged)
         largest = {}
         for variant in ("granular", "interFoam"):
-            rows = table[(table.cells_across == cells) & (table.variant == variant) & (table.status == "completed")]
+            rows = table[level & (table.variant == variant) & (table.status == "completed")]
             within = rows[(rows.error.abs() <= TOLERANCE) & (rows.Q != rows.Q_dt0)] if "error" in rows else rows[:0]
             largest[variant] = float(within.max_dt.max()) if len(within) else None
         if largest.get("granular") and largest.get("interFoam"):
@@ -215,7 +221,7 @@ def summarise(table: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
 
 
 def markdown(table: pd.DataFrame, lines: list[str], args: argparse.Namespace) -> str:
-    cols = ["variant", "cells_across", "max_dt", "mean_dt", "Q", "Q_uncertainty", "error",
+    cols = ["variant", "cells_across", "orifice_refinement", "max_dt", "mean_dt", "Q", "Q_uncertainty", "error",
             "static_fraction", "steps", "wall_time", "wall_per_unit_time", "status"]
     out = [
         "# Time-step study (generated by benchmarks/timestep_study.py)",
@@ -233,7 +239,7 @@ def markdown(table: pd.DataFrame, lines: list[str], args: argparse.Namespace) ->
         "| " + " | ".join(cols) + " |",
         "|" + "---|" * len(cols),
     ]
-    for _, r in table.sort_values(["cells_across", "variant", "max_dt"]).iterrows():
+    for _, r in table.sort_values(["cells_across", "orifice_refinement", "variant", "max_dt"]).iterrows():
         cells = []
         for c in cols:
             v = r.get(c)
@@ -256,6 +262,10 @@ def main() -> int:
     parser.add_argument("--shape", default="none")
     parser.add_argument("--resolutions", type=int, nargs="+", default=[128])
     parser.add_argument("--half", action="store_true", help="half domain (symmetric scenes)")
+    parser.add_argument(
+        "--orifice-refinement", type=int, nargs="+", default=[0],
+        help="levels of refinement at the orifice (each a separate set of runs)",
+    )
     parser.add_argument("--end-time", type=float, default=40.0)
     parser.add_argument("--dts", type=float, nargs="+", default=[0.1, 0.05, 0.02, 0.01, 0.005])
     parser.add_argument(
@@ -285,7 +295,10 @@ def main() -> int:
         except ValueError:
             parser.error(f"--variants: {spec!r}: the steps after ':' must be numbers separated by commas")
         plan += [(name, dt) for dt in sorted(dts)]
-    jobs = [(v, n, dt, shared) for n in args.resolutions for v, dt in plan]
+    jobs = [
+        (v, n, dt, {**shared, "orifice_refinement": k})
+        for k in args.orifice_refinement for n in args.resolutions for v, dt in plan
+    ]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         rows = list(pool.map(one_run, jobs))
     table = pd.DataFrame(rows)

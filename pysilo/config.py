@@ -39,8 +39,9 @@ SILO_NUMERICS = Numerics(
 
 #: The default max dt of the models with the nonlocal fluidity, where the
 #: file sets none: at SILO_NUMERICS' 0.02 the reference silo's nonlocal Q is
-#: 16% below its small-step value, at 0.01 within 1% of it
-#: (benchmarks/timestep_study.py, docs/timestep-study.md)
+#: 16% below its value at 0.005 on a uniform 128 mesh, at 0.01 0.8% above
+#: it; on the default mesh (2 orifice levels) 0.01 is still 6% below
+#: (docs/nonlocal.md, docs/timestep-study.md)
 NONLOCAL_MAX_DELTA_T = 0.01
 
 

@@ -34,10 +34,12 @@ class MeshSettings:
     """Levels of refinement next to the insert (each halves the cell size)."""
     half: bool = False
     """Mesh only the left half, with a symmetry plane on the axis (mirror-symmetric scenes)."""
-    orifice_refinement: int = 0
+    orifice_refinement: int = 2
     """Levels of refinement around the orifice (each halves the cell size), in
     nested boxes: level l covers (1 + L - l) orifice widths either side of the
-    axis and twice that in height."""
+    axis and twice that in height. The orifice is where the mesh error is:
+    at 128 across, 2 levels raise Q from 24.7 to 30.5 for 1.4 times the cells
+    (docs/resolution.md)."""
 
     def validate(self) -> None:
         if not isinstance(self.orifice_refinement, int) or not 0 <= self.orifice_refinement <= 3:

@@ -44,22 +44,30 @@ def known_error(
 
 
 @lru_cache(maxsize=4)
-def _timestep_study(path: Path) -> dict[tuple[str, int, float], float]:
+def _timestep_study(path: Path) -> dict[tuple[str, int, int, float], float]:
     if not path.is_file():
         return {}
     with open(path, newline="") as handle:
         return {
-            (row["variant"], int(row["cells_across"]), round(float(row["max_dt"]), 12)): float(row["error"])
+            (
+                row["variant"], int(row["cells_across"]), int(float(row.get("orifice_refinement") or 0)),
+                round(float(row["max_dt"]), 12),
+            ): float(row["error"])
             for row in csv.DictReader(handle)
             if row.get("error") not in (None, "")
         }
 
 
 def known_dt_error(
-    cells_across: int, max_delta_t: float, model: str = "base", path: Path = TIMESTEP_STUDY
+    cells_across: int,
+    max_delta_t: float,
+    model: str = "base",
+    orifice_refinement: int = 0,
+    path: Path = TIMESTEP_STUDY,
 ) -> float | None:
     """Q's measured signed relative time-step error of pysilo's default
-    numerics with this model at this resolution (uniform mesh) and maximum
-    dt, or None where the study did not run it."""
+    numerics with this model at this resolution (and levels of orifice
+    refinement) and maximum dt, or None where the study did not run it."""
     variant = DEFAULT_VARIANT if model == "base" else model
-    return _timestep_study(Path(path)).get((variant, int(cells_across), round(float(max_delta_t), 12)))
+    key = (variant, int(cells_across), int(orifice_refinement), round(float(max_delta_t), 12))
+    return _timestep_study(Path(path)).get(key)

@@ -135,6 +135,11 @@ def flow_rate(
     drained = (mass[0] - mass) / mass[0]
     usable = (drained <= max_drained) & (t >= after)
     t, mass = t[usable], mass[usable]
+    if len(t) < 10:
+        raise PostError(
+            f"only {len(t)} samples of the grain mass after t = {after:g} and before "
+            f"{max_drained:.0%} of it has drained: run longer"
+        )
     rate = -np.gradient(mass, t) / phi_rho_s
     dt = np.median(np.diff(t))
     width = min(max(1, int(round(smoothing / dt))), max(1, len(t) // 4))

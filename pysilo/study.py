@@ -275,8 +275,8 @@ def _row(spec: CaseSpec, results: Mapping[str, Any]) -> dict[str, Any]:
 
 def _dt_error(config: dict[str, Any], model: str) -> float | None:
     """The time-step error measured for these settings: only for the default
-    coupling on a uniform mesh, each model's own (the time-step study's
-    `granular` variant for base, the model's name for the others)."""
+    coupling, each model's own (the time-step study's `granular` variant for
+    base, the model's name for the others) on its mesh."""
     numerics, mesh = config["numerics"], config["mesh"]
     default = config_module.SILO_NUMERICS
     coupling = ("momentum_predictor", "consistent", "consistent_max_ratio", "max_viscous_number")
@@ -284,9 +284,9 @@ def _dt_error(config: dict[str, Any], model: str) -> float | None:
     # became the default): not measured
     if any(key not in numerics or numerics[key] != getattr(default, key) for key in coupling):
         return None
-    if mesh.get("orifice_refinement", 0):
-        return None
-    return known_dt_error(mesh["cells_across"], numerics["max_delta_t"], model)
+    return known_dt_error(
+        mesh["cells_across"], numerics["max_delta_t"], model, mesh.get("orifice_refinement", 0)
+    )
 
 
 def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:

@@ -359,6 +359,7 @@ def silo_box(
     end_time: float = 30.0,
     params: MuIParameters = MuIParameters(),
     numerics: Numerics = SILO_NUMERICS,
+    orifice_refinement: int = 0,
     solver: str = "granularInterFoam",
     model: str = "base",
     write_interval: float | None = None,
@@ -366,10 +367,11 @@ def silo_box(
     """A flat-bottomed silo without insert discharging through its orifice.
 
     `write_interval` (simulated time) replaces the run's own, for looking at
-    the fields of the first steps."""
+    the fields of the first steps. The mesh is uniform unless
+    `orifice_refinement` is given: the solver's checks are calibrated on it."""
     config = RunConfig(
         scene=Scene(Silo(width, height, fill_height, orifice), Insert(shape="none")),
-        mesh=MeshSettings(cells_across=cells_across),
+        mesh=MeshSettings(cells_across=cells_across, orifice_refinement=orifice_refinement),
         rheology=params,
         numerics=numerics,
         end_time=end_time,

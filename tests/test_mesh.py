@@ -68,15 +68,14 @@ def test_every_rendered_dictionary_parses(tmp_path, foam_env):
 
 @pytest.mark.parametrize("shape", ["none", "diamond"])
 def test_orifice_refinement_halves_the_cells_in_nested_boxes(tmp_path, foam_env, shape):
-    settings = {"insert": {"shape": shape}, "mesh": {"half": True, "orifice_refinement": 2}}
+    settings = {"insert": {"shape": shape}, "mesh": {"half": True}}  # the default: 2 levels
     folder = case.write_case(config.from_mapping(settings), tmp_path / "refined")
     quality = case.mesh_quality(config.from_mapping(settings), folder)
     assert quality.ok
     assert quality.insert_area_error < 1e-3
-    coarse = case.write_case(
-        config.from_mapping({**settings, "mesh": {"half": True}}), tmp_path / "coarse"
-    )
-    added = quality.cells - case.mesh_quality(config.from_mapping({**settings, "mesh": {"half": True}}), coarse).cells
+    uniform = config.from_mapping({**settings, "mesh": {"half": True, "orifice_refinement": 0}})
+    coarse = case.write_case(uniform, tmp_path / "coarse")
+    added = quality.cells - case.mesh_quality(uniform, coarse).cells
     # each level splits 16 x 32 cells of its own size into four (half domain, 128 across)
     assert added == 2 * 3 * 16 * 32
     # the half orifice's 4 cells, split twice: 16 faces of a quarter cell

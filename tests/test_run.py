@@ -110,3 +110,22 @@ def test_convergence_watch_needs_a_window_and_two_agreeing_fits(tmp_path):
     assert not any(answers[s] for s in (5.0, 10.0, 15.0, 20.0, 25.0, 30.0))
     assert answers[35.0] and answers[60.0]
     assert watch.history[-1][1] == pytest.approx(25.0, rel=1e-6)
+
+
+def test_convergence_watch_waits_out_a_spin_up(tmp_path):
+    # a run with a spin-up to t = 15: at the switch no sample is yet after it
+    table = tmp_path / "postProcessing" / "grainVolume" / "0"
+    table.mkdir(parents=True)
+    t = np.linspace(0.0, 60.0, 601)
+    volume = 1000.0 - 10.0 * np.clip(t - 5.0, 0.0, None)
+    watch = post.ConvergenceWatch(tmp_path, rho_granular=1.0, phi_rho_s=1.0, tolerance=0.01, after=15.0)
+    answers = {}
+    for s in (15.0, 15.3, 20.0, 35.0, 40.0, 45.0):
+        watch._next_check = 0.0  # ask at each of these times
+        upto = t <= s
+        np.savetxt(table / "volFieldValue.dat", np.column_stack((t[upto], volume[upto])))
+        answers[s] = watch(s)
+    assert not any(answers[s] for s in (15.0, 15.3, 20.0, 35.0))  # the window after t = 15 is too short
+    assert answers[45.0]
+    with pytest.raises(post.PostError, match="only 1 samples of the grain mass after t = 15"):
+        post.flow_rate(t[t <= 15.0], volume[t <= 15.0], 1.0, after=15.0)

@@ -209,6 +209,15 @@ def test_time_step_error_is_looked_up_from_the_study(tmp_path):
         "granular-bounded,granularInterFoam,128,0.01,22.7,-0.001\n"
         "dilatancy,granularInterFoam,128,0.02,13.9,0.031\n"
     )
+    refined = tmp_path / "refined.csv"
+    refined.write_text(
+        "variant,solver,cells_across,orifice_refinement,max_dt,Q,error\n"
+        "granular,granularInterFoam,128,0,0.02,20.6,-0.094\n"
+        "granular,granularInterFoam,128,2,0.02,30.4,0.004\n"
+    )
+    assert known_dt_error(128, 0.02, path=refined) == pytest.approx(-0.094)
+    assert known_dt_error(128, 0.02, orifice_refinement=2, path=refined) == pytest.approx(0.004)
+    assert known_dt_error(128, 0.02, orifice_refinement=1, path=refined) is None
     assert known_dt_error(128, 0.02, path=study) == pytest.approx(-0.094)
     assert known_dt_error(128, 0.02, "dilatancy", path=study) == pytest.approx(0.031)  # the model's own
     assert known_dt_error(128, 0.02, "nonlocal", path=study) is None
@@ -232,8 +241,8 @@ def test_only_the_default_coupling_gets_the_measured_time_step_error():
     for change in ({"consistent": False}, {"momentum_predictor": True}, {"max_viscous_number": 40.0}):
         other = {**default, "numerics": {**default["numerics"], **change}}
         assert study._dt_error(other, "base") is None, change
-    refined = {**default, "mesh": {"cells_across": 128, "orifice_refinement": 2}}
-    assert study._dt_error(refined, "base") is None
+    refined = {**default, "mesh": {"cells_across": 128, "orifice_refinement": 3}}
+    assert study._dt_error(refined, "base") is None  # not measured on that mesh
     older = {**default, "numerics": {k: v for k, v in default["numerics"].items() if k != "consistent"}}
     assert study._dt_error(older, "base") is None  # written before the key existed: PISO
     # a model the time-step study has not run has no error, not base's
