@@ -66,7 +66,9 @@ def test_coarse_silo_discharges_after_a_base_spin_up(tmp_path, foam_env, model):
     settings = {
         "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
         "insert": {"shape": "none"},
-        "mesh": {"cells_across": 40},
+        # uniform, as validation.silo_box: the default orifice boxes would
+        # cover most of this narrow silo's width
+        "mesh": {"cells_across": 40, "orifice_refinement": 0},
         "run": {"end_time": 40.0, "spin_up": 15.0},
     }
     q = {}

@@ -16,6 +16,9 @@ SMALL = {
     "mesh": {"cells_across": 40},
     "run": {"end_time": 30.0},
 }
+#: the narrow silo without the default orifice boxes, which would cover most
+#: of its width: the resumed and half-domain checks were measured on it
+UNIFORM = {"cells_across": 40, "orifice_refinement": 0}
 
 
 def small(shape: str) -> config.RunConfig:
@@ -44,7 +47,10 @@ def test_two_shapes_end_to_end(tmp_path, foam_env, shape):
 
 
 def test_interrupted_run_resumes(tmp_path, foam_env):
-    folder = case.write_case(small("diamond"), tmp_path / "resumed")
+    folder = case.write_case(
+        config.from_mapping({**SMALL, "insert": {"shape": "diamond", "top": 35.0}, "mesh": UNIFORM}),
+        tmp_path / "resumed",
+    )
     first = run.run_case(folder, progress=False, stop_after=4.0)
     assert first.status == "interrupted"
     assert 0 < first.reached_time < 30.0
@@ -65,7 +71,7 @@ def test_half_domain_gives_the_full_domains_flow_rate(tmp_path, foam_env):
     narrow = {
         "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
         "insert": {"shape": "none"},
-        "mesh": {"cells_across": 40},
+        "mesh": UNIFORM,
         "run": {"end_time": 40.0},
     }
     results = {}

@@ -8,10 +8,12 @@ import pytest
 from pysilo import case, config, run
 from pysilo.fields import function_object_table, latest_time, read_field
 
+# uniform, as docs/hard-cases.md measured them: the default orifice boxes
+# would cover most of this narrow silo's width
 NARROW = {
     "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
     "insert": {"shape": "none"},
-    "mesh": {"cells_across": 40},
+    "mesh": {"cells_across": 40, "orifice_refinement": 0},
     "run": {"end_time": 20.0},
 }
 
@@ -22,7 +24,7 @@ HARD_CASES = {
     },
     "orifice of 4 d": {
         "silo": {"width": 48.0, "height": 60.0, "fill_height": 50.0, "orifice": 4.0},
-        "mesh": {"cells_across": 96},
+        "mesh": {"cells_across": 96, "orifice_refinement": 0},
         "run": {"end_time": 10.0},
     },
     "A = 2": {"run": {"model": "nonlocal"}, "rheology": {"A": 2.0}},
