@@ -163,15 +163,18 @@ def first_order_limit(group: pd.DataFrame) -> tuple[float | None, str]:
     return float(q1 - dt1 * slope_fine), "first-order extrapolation"
 
 
-def _judge(table: pd.DataFrame, level: pd.Series, name: str, reference: str, judged: list[str]) -> list[str]:
+def _judge(
+    table: pd.DataFrame, level: pd.Series, name: str, reference: str, judged: list[str]
+) -> tuple[list[str], dict[str, float | None]]:
     """Fill Q_dt0 and error of the `judged` variants' rows on the mesh
     `level` (a mask of table) against `reference`'s dt -> 0 value; the
-    summary lines."""
+    summary lines, and each variant's largest max dt within TOLERANCE."""
     ref = table[level & (table.variant == reference)]
     q0, how = first_order_limit(ref) if len(ref) else (None, "none")
     if q0 is None:
-        return [f"{name}: no dt -> 0 value ({reference} needs two steps)"]
+        return [f"{name}: no dt -> 0 value ({reference} needs two steps)"], {}
     lines = [f"{name}: reference Q ({how}, {reference}) = {q0:.4f}"]
+    largest: dict[str, float | None] = {}
     mask = level & table.variant.isin(judged)
     table.loc[mask, "Q_dt0"] = q0
     table.loc[mask, "error"] = (table.loc[mask, "Q"] - q0) / q0
@@ -180,12 +183,13 @@ def _judge(table: pd.DataFrame, level: pd.Series, name: str, reference: str, jud
         # the reference run itself does not count
         others = group[group.Q != q0] if how.startswith("smallest") else group
         within = others[(others.Q - q0).abs() <= TOLERANCE * q0]
-        largest = float(within.max_dt.max()) if len(within) else None
+        largest[variant] = float(within.max_dt.max()) if len(within) else None
         lines.append(f"  {variant}: own dt -> 0 value {own:.4f}" if own is not None else f"  {variant}: own dt -> 0 value -")
         lines.append(
-            f"  {variant}: largest max dt within {TOLERANCE:.0%}: " + (f"{largest:g}" if largest else "none of those run")
+            f"  {variant}: largest max dt within {TOLERANCE:.0%}: "
+            + (f"{largest[variant]:g}" if largest[variant] else "none of those run")
         )
-    return lines
+    return lines, largest
 
 
 def summarise(table: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
@@ -197,6 +201,7 @@ def summarise(table: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
         table["orifice_refinement"] = 0
     table["orifice_refinement"] = table.orifice_refinement.fillna(0).astype(int)
     for (cells, levels), at_level in table.groupby(["cells_across", "orifice_refinement"]):
+        largest: dict[str, float | None] = {}
         level = (table.cells_across == cells) & (table.orifice_refinement == levels)
         name = f"{cells} across" + (f" + {levels} orifice levels" if levels else "")
         for reference in (REFERENCE_VARIANT, *MODEL_VARIANTS):
@@ -207,12 +212,10 @@ def summarise(table: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
             )
             if reference in MODEL_VARIANTS and reference not in set(at_level.variant):
                 continue
-            lines += _judge(table, level, name, reference, judged)
-        largest = {}
-        for variant in ("granular", "interFoam"):
-            rows = table[level & (table.variant == variant) & (table.status == "completed")]
-            within = rows[(rows.error.abs() <= TOLERANCE) & (rows.Q != rows.Q_dt0)] if "error" in rows else rows[:0]
-            largest[variant] = float(within.max_dt.max()) if len(within) else None
+            judged_lines, judged_largest = _judge(table, level, name, reference, judged)
+            lines += judged_lines
+            if reference == REFERENCE_VARIANT:
+                largest = judged_largest
         if largest.get("granular") and largest.get("interFoam"):
             lines.append(
                 f"  ratio granular / interFoam of those steps: {largest['granular'] / largest['interFoam']:.2f}"

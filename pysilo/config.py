@@ -24,7 +24,7 @@ import yaml
 from .geometry import GeometryError, Insert, Scene, Silo
 from .mesh import MeshSettings, mesh_values
 from .rheology import MuIParameters
-from .numerics import ETA_AIR, MODELS, Numerics
+from .numerics import ETA_AIR, MODELS, NONLOCAL_MODELS, Numerics
 
 #: The default numerics of silo runs, from benchmarks/timestep_study.py
 #: (docs/coupling.md): the momentum predictor off (its implicit mu(I) stress
@@ -178,7 +178,7 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
 
 def _default_numerics(model: Any) -> dict[str, Any]:
     defaults = dataclasses.asdict(SILO_NUMERICS)
-    if model in ("nonlocal", "both"):
+    if model in NONLOCAL_MODELS:
         defaults["max_delta_t"] = NONLOCAL_MAX_DELTA_T
     return defaults
 

@@ -65,6 +65,9 @@ class Numerics:
 
 #: The rheology models (SPEC 3 to 5) and what each switches on.
 MODELS = ("base", "dilatancy", "nonlocal", "both")
+#: the models with the pseudo-dilatancy, and those with the nonlocal fluidity
+DILATANT_MODELS = ("dilatancy", "both")
+NONLOCAL_MODELS = ("nonlocal", "both")
 
 
 def transport_values(
@@ -77,14 +80,14 @@ def transport_values(
     """Template values of constant/transportProperties (and 0/fluidity)."""
     if model not in MODELS:
         raise ValueError(f"model = {model!r} is unknown; allowed: {', '.join(MODELS)}")
-    nonlocal_model = model in ("nonlocal", "both")
+    nonlocal_model = model in NONLOCAL_MODELS
     if nonlocal_model and granular_model == "muI":
         granular_model = "muINonlocal"
     values: dict[str, object] = {
         "model": model,
         "granular_model": granular_model,
         "nonlocal": nonlocal_model,
-        "dilatancy": model in ("dilatancy", "both"),
+        "dilatancy": model in DILATANT_MODELS,
         "phi_max": params.phi_max,
         "phi_min": params.phi_min,
         "phi_grad": params.phi_grad,

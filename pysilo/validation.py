@@ -28,7 +28,7 @@ from .fields import (
 )
 from .geometry import Insert, Scene, Silo
 from .mesh import MeshSettings
-from .numerics import ETA_AIR, Numerics, transport_values
+from .numerics import DILATANT_MODELS, ETA_AIR, Numerics, transport_values
 from .rheology import MuIParameters
 from .templating import render_case
 
@@ -383,7 +383,7 @@ def silo_box(
     solve(case, solver)
 
     # With dilatancy the function objects already give mass, not volume
-    dilatant = model in ("dilatancy", "both")
+    dilatant = model in DILATANT_MODELS
     density = 1.0 if dilatant else params.rho_bulk
     volume = function_object_table(case, "grainMass" if dilatant else "grainVolume")
     flow = function_object_table(case, "outflow")

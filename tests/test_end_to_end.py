@@ -21,8 +21,8 @@ SMALL = {
 UNIFORM = {"cells_across": 40, "orifice_refinement": 0}
 
 
-def small(shape: str) -> config.RunConfig:
-    return config.from_mapping({**SMALL, "insert": {"shape": shape, "top": 35.0}})
+def small(shape: str, mesh: dict | None = None) -> config.RunConfig:
+    return config.from_mapping({**SMALL, "insert": {"shape": shape, "top": 35.0}, "mesh": mesh or SMALL["mesh"]})
 
 
 @pytest.mark.parametrize("shape", ["diamond", "triangle_up"])
@@ -47,10 +47,7 @@ def test_two_shapes_end_to_end(tmp_path, foam_env, shape):
 
 
 def test_interrupted_run_resumes(tmp_path, foam_env):
-    folder = case.write_case(
-        config.from_mapping({**SMALL, "insert": {"shape": "diamond", "top": 35.0}, "mesh": UNIFORM}),
-        tmp_path / "resumed",
-    )
+    folder = case.write_case(small("diamond", UNIFORM), tmp_path / "resumed")
     first = run.run_case(folder, progress=False, stop_after=4.0)
     assert first.status == "interrupted"
     assert 0 < first.reached_time < 30.0

@@ -7,6 +7,7 @@ import pytest
 
 from pysilo import case, config, run
 from pysilo.fields import function_object_table, latest_time, read_field
+from pysilo.numerics import DILATANT_MODELS
 
 # uniform, as docs/hard-cases.md measured them: the default orifice boxes
 # would cover most of this narrow silo's width
@@ -49,7 +50,7 @@ def outcome(folder):
         return {"status": "stopped", "reason": str(failure)}
     settings = config.load(folder / case.CONFIG_NAME)
     # with dilatancy the function objects give grain mass, not volume
-    dilatant = settings.model in ("dilatancy", "both")
+    dilatant = settings.model in DILATANT_MODELS
     density = 1.0 if dilatant else settings.rheology.rho_bulk
     volume = function_object_table(folder, "grainMass" if dilatant else "grainVolume")
     flow = function_object_table(folder, "outflow")

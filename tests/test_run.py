@@ -118,10 +118,11 @@ def test_convergence_watch_waits_out_a_spin_up(tmp_path):
     table.mkdir(parents=True)
     t = np.linspace(0.0, 60.0, 601)
     volume = 1000.0 - 10.0 * np.clip(t - 5.0, 0.0, None)
-    watch = post.ConvergenceWatch(tmp_path, rho_granular=1.0, phi_rho_s=1.0, tolerance=0.01, after=15.0)
+    watch = post.ConvergenceWatch(
+        tmp_path, rho_granular=1.0, phi_rho_s=1.0, tolerance=0.01, after=15.0, check_every=0.0
+    )
     answers = {}
     for s in (15.0, 15.3, 20.0, 35.0, 40.0, 45.0):
-        watch._next_check = 0.0  # ask at each of these times
         upto = t <= s
         np.savetxt(table / "volFieldValue.dat", np.column_stack((t[upto], volume[upto])))
         answers[s] = watch(s)
