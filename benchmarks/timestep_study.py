@@ -13,7 +13,6 @@ Variants (--variants):
   granular-simplec10           SIMPLEC with pimpleFoam's mobility cap of 10
   granular-predictor           predictor on, PISO, the whole mu(I) stress implicit
   granular-predictor-bounded   the same, the step bounded by maxViscousNo 40
-  granular-point-implicit      predictor on, the yielded cells point-implicit
   dilatancy, nonlocal, both    granularInterFoam's defaults with that model, after
                                a base-model spin-up to t = 15 (the extension study's)
 
@@ -31,7 +30,7 @@ Finished runs are reused (an interrupted study resumes). Writes
         --end-time 40 --dts 0.1 0.05 0.02 0.01 0.005 0.0025 --jobs 2 \\
         --variants interFoam granular granular-simplec:0.1,0.05,0.02 \\
         granular-predictor-bounded:0.02 interFoam-predictor:0.02,0.005 \\
-        granular-point-implicit:0.02 --docs
+        --docs
 """
 
 from __future__ import annotations
@@ -68,9 +67,6 @@ VARIANTS = {
     "granular-predictor-bounded": (
         "granularInterFoam", {"momentum_predictor": True, "consistent": False, "max_viscous_number": 40.0},
     ),
-    "granular-point-implicit": (
-        "granularInterFoam", {"momentum_predictor": True, "consistent": False, "point_implicit_yielded": True},
-    ),
 }
 
 #: variants that run another model than base, at the default numerics; each
@@ -88,7 +84,6 @@ DESCRIPTIONS = {
     "granular-simplec10": "SIMPLEC with pimpleFoam's mobility cap of 10",
     "granular-predictor": "predictor on, PISO, the whole mu(I) stress implicit",
     "granular-predictor-bounded": "predictor on, PISO, the step bounded by maxViscousNo 40",
-    "granular-point-implicit": "predictor on, PISO, the yielded cells point-implicit",
     **{
         name: f"granularInterFoam's defaults, model {model}, after a base spin-up to t = {SPIN_UP:g}"
         for name, model in MODEL_VARIANTS.items()

@@ -45,6 +45,10 @@ SILO_NUMERICS = Numerics(
 NONLOCAL_MAX_DELTA_T = 0.01
 
 
+#: the nonlocal model's forms of the local fluidity (rheology.local_fluidity)
+LOCAL_FLUIDITIES = ("rate", "stress")
+
+
 class ConfigError(ValueError):
     """A configuration that cannot run; the message names the key and the value."""
 
@@ -111,6 +115,11 @@ class RunConfig:
             value = getattr(r, name)
             if not isinstance(value, (int, float)) or value < 0:
                 raise ConfigError(f"rheology.{name} = {value!r} must be a number >= 0")
+        if r.local_fluidity not in LOCAL_FLUIDITIES:
+            raise ConfigError(
+                f"rheology.local_fluidity = {r.local_fluidity!r} is unknown; "
+                f"allowed: {', '.join(LOCAL_FLUIDITIES)}"
+            )
         for name in ("max_co", "max_alpha_co", "max_delta_t", "delta_t"):
             value = getattr(self.numerics, name)
             if not isinstance(value, (int, float)) or value <= 0:

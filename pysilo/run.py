@@ -16,6 +16,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
@@ -61,6 +62,9 @@ class DivergenceLimits:
     """Courant number beyond which the run is taken as running away."""
     min_delta_t: float = 1e-7
     """Time step below which the run is taken as collapsed."""
+    hang_timeout: float = 600.0
+    """Wall seconds without a line of solver output after which the run is
+    stopped as hung."""
 
 
 def has_results(case: Path) -> bool:
@@ -116,16 +120,24 @@ def run_case(
     mode = "a" if resume and log_path.exists() else "w"
     started = time.perf_counter()
     steps, reached, status, failure = 0, start, "completed", None
+    fatal: list[str] = []
     with open(log_path, mode) as log:
         proc = subprocess.Popen(
             command, cwd=case, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
             text=True, bufsize=1, start_new_session=True,
         )
+        guard = _HangGuard(proc, limits.hang_timeout)
         bar = _Progress(start, end, enabled=progress)
         try:
             assert proc.stdout is not None
             for line in proc.stdout:
                 log.write(line)
+                guard.alive()
+                if fatal:
+                    # OpenFOAM prints its reason after the FOAM FATAL line and
+                    # exits by itself: read to the end, do not kill it
+                    fatal.append(line)
+                    continue
                 if line.startswith("Time = "):
                     reached = float(line.split()[2])
                     steps += 1
@@ -134,6 +146,10 @@ def run_case(
                         status = "converged"
                         _write_and_stop(proc, log)
                         break
+                if "FOAM FATAL" in line:
+                    fatal.append(line)
+                    guard.expect_exit()
+                    continue
                 failure = failure or _diagnose(line, limits)
                 if failure:
                     _signal(proc, signal.SIGKILL)
@@ -150,12 +166,25 @@ def run_case(
                 # blocked on a full pipe
                 _signal(proc, signal.SIGKILL)
             proc.wait()
+            guard.stop()
             bar.close()
     wall = time.perf_counter() - started
 
     if ranks > 1:
         foam.run(["reconstructPar", "-newTimes"], case, log_name="reconstructPar")
     last_good = complete_field_times(case)[-1] if complete_field_times(case) else None
+    if fatal:
+        raise RunError(
+            f"{case}: {solver} stopped with an OpenFOAM error at t = {reached:g}: "
+            f"{fatal_reason(fatal)}; last good time {last_good}; see {log_path}",
+            case, last_good,
+        )
+    if guard.hung:
+        raise RunError(
+            f"{case}: {solver} wrote nothing for {limits.hang_timeout:g} s at t = {reached:g} "
+            f"and was stopped as hung; last good time {last_good}; see {log_path}",
+            case, last_good,
+        )
     if status == "diverged":
         raise RunError(
             f"{case}: the solver diverged at t = {reached:g} ({failure}); "
@@ -202,6 +231,7 @@ def run_configured(
     )
 
 
+_FATAL_HEADING = re.compile(r"^\s*(IO\s+)?ERROR\s*:?\s*(\(openfoam-[^)]*\))?")
 _COURANT = re.compile(r"^Courant Number mean: \S+ max: (\S+)")
 _DELTA_T = re.compile(r"^deltaT = (\S+)")
 
@@ -221,11 +251,61 @@ def _diagnose(line: str, limits: DivergenceLimits) -> str | None:
     match = _DELTA_T.match(line)
     if match and float(match.group(1)) < limits.min_delta_t:
         return f"time step collapsed to {match.group(1)} (limit {limits.min_delta_t:g})"
-    if "FOAM FATAL" in line:
-        return f"OpenFOAM fatal error: {line.strip()}"
     if "sigFpe::sigHandler" in line or "Floating point exception (core dumped)" in line:
         return "floating point exception"
     return None
+
+
+def fatal_reason(lines: list[str]) -> str:
+    """OpenFOAM's own words from a FOAM FATAL message: its heading's text and
+    the lines up to "From function" (where in OpenFOAM's code), on one line."""
+    head = _FATAL_HEADING.sub("", lines[0].split("FOAM FATAL", 1)[1]).strip()
+    body = []
+    for line in lines[1:]:
+        text = line.strip()
+        if text.startswith("From ") or text == "FOAM exiting" or text.startswith("FOAM aborting"):
+            break
+        if text:
+            body.append(text)
+    return " ".join(([head] if head else []) + body) or lines[0].strip()
+
+
+class _HangGuard:
+    """Kills the solver's process group when it has written nothing for
+    `timeout` wall seconds, or 30 s after a FOAM FATAL message without exiting
+    (an MPI rank can wait for the others for ever)."""
+
+    AFTER_FATAL = 30.0
+
+    def __init__(self, proc: subprocess.Popen, timeout: float):
+        self.proc, self.timeout = proc, timeout
+        self.hung = False
+        self._after_fatal = False
+        self._last = time.monotonic()
+        self._done = threading.Event()
+        self._thread = threading.Thread(target=self._watch, daemon=True)
+        self._thread.start()
+
+    def alive(self) -> None:
+        self._last = time.monotonic()
+
+    def expect_exit(self) -> None:
+        self._after_fatal = True
+        self.timeout = min(self.timeout, self.AFTER_FATAL)
+        self.alive()
+
+    def _watch(self) -> None:
+        while not self._done.wait(min(1.0, self.timeout / 4)):
+            if self.proc.poll() is not None:
+                return
+            if time.monotonic() - self._last > self.timeout:
+                self.hung = not self._after_fatal
+                _signal(self.proc, signal.SIGKILL)
+                return
+
+    def stop(self) -> None:
+        self._done.set()
+        self._thread.join()
 
 
 def _write_and_stop(proc: subprocess.Popen, log) -> None:

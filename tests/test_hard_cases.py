@@ -1,6 +1,7 @@
 """Hard cases (docs/hard-cases.md): each completes with bounded fields and
-conserved grain mass, or stops with a diagnosis; none hangs or quietly
-returns garbage."""
+conserved grain mass; none stops, hangs or quietly returns garbage. (That a
+failing run stops with OpenFOAM's reason or the watch's diagnosis is
+tests/test_run.py's.)"""
 
 import numpy as np
 import pytest
@@ -79,9 +80,8 @@ def test_hard_case(tmp_path, foam_env, name):
     folder = case.write_case(config.from_mapping(_merge(NARROW, HARD_CASES[name])), tmp_path / "case")
     result = outcome(folder)
     print(f"\nhard case {name!r}: {result}")
-    if result["status"] == "stopped":
-        assert "last good time" in result["reason"]
-        return
+    # every hard case completes with the default coupling: a stop is a regression
+    assert result["status"] == "completed", result["reason"]
     assert result["finite"]
     low, high = result["alpha_range"]
     assert -1e-6 <= low and high <= 1 + 1e-4  # MULES overshoots by up to 3e-5 by the insert

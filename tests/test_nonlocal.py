@@ -130,3 +130,29 @@ def test_spin_up_is_checked_and_applies_to_extensions_only():
         config.from_mapping({"run": {"spin_up": 90.0, "model": "nonlocal"}})
     assert config.from_mapping({"run": {"spin_up": 15.0}}).spin_up_time == 0.0
     assert config.from_mapping({"run": {"spin_up": 15.0, "model": "nonlocal"}}).spin_up_time == 15.0
+
+
+def test_local_fluidity_form_is_checked():
+    from pysilo import config
+
+    with pytest.raises(config.ConfigError, match=r"rheology.local_fluidity = 'strain' is unknown; allowed: rate, stress"):
+        config.from_mapping({"run": {"model": "nonlocal"}, "rheology": {"local_fluidity": "strain"}})
+
+
+def test_the_stress_form_yields_from_rest_where_the_rate_form_creeps(tmp_path, foam_env):
+    # From rest the material is at the eta_max cap: the rate form's g_l = |gd|/mu(I)
+    # is then tiny everywhere, a fixed point; the stress form's g_l is set by the
+    # stress ratio, which exceeds mu_s over the orifice, as in the local model
+    drained = {}
+    for form in ("rate", "stress"):
+        result = validation.silo_box(
+            tmp_path / form, **NARROW_SILO, end_time=5.0, model="nonlocal",
+            params=MuIParameters(local_fluidity=form),
+        )
+        assert result.finite
+        drained[form] = result.grain_mass[0] - result.grain_mass[-1]
+    base = validation.silo_box(tmp_path / "base", **NARROW_SILO, end_time=5.0)
+    drained["base"] = base.grain_mass[0] - base.grain_mass[-1]
+    print("narrow silo from rest, drained by t = 5:", drained)
+    assert drained["rate"] < 0.05 * drained["base"]
+    assert drained["stress"] > 0.5 * drained["base"]

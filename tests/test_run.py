@@ -15,7 +15,6 @@ LIMITS = DivergenceLimits(max_courant=20.0, min_delta_t=1e-7)
         ("smoothSolver:  Solving for Ux, Initial residual = nan, Final residual = nan, No Iterations 1000\n", "NaN"),
         ("Courant Number mean: 3.1 max: 250.4\n", "runaway Courant number 250.4"),
         ("deltaT = 3e-09\n", "time step collapsed"),
-        ("--> FOAM FATAL ERROR: \n", "fatal error"),
         ("#0  Foam::sigFpe::sigHandler(int) at ??:?\n", "floating point exception"),
     ],
 )
@@ -51,9 +50,36 @@ def test_failure_names_case_and_last_good_time(tmp_path, foam_env):
     u.write_text(u.read_text().replace("type noSlip;", "type notACondition;", 1))
     with pytest.raises(run.RunError) as failure:
         run.run_case(folder, progress=False)
-    assert str(folder) in str(failure.value)
-    assert "last good time 0" in str(failure.value)
+    message = str(failure.value)
+    assert str(folder) in message
+    assert "last good time 0" in message
     assert failure.value.last_good_time == "0"
+    # OpenFOAM's own reason, read to the end of its message
+    assert "stopped with an OpenFOAM error at t = 0" in message
+    assert "Unknown patchField type notACondition" in message
+
+
+def test_a_broken_dictionary_reports_openfoams_reason(tmp_path, foam_env):
+    folder = case.write_case(config.from_mapping(SMALL), tmp_path / "broken")
+    properties = folder / "constant" / "transportProperties"
+    text = properties.read_text()
+    assert "transportModel  muI;" in text
+    properties.write_text(text.replace("transportModel  muI;", "transportModel  muIWithATypo;", 1))
+    with pytest.raises(run.RunError) as failure:
+        run.run_case(folder, progress=False)
+    message = str(failure.value)
+    assert "Unknown viscosityModel type muIWithATypo" in message, message
+    assert "diverged" not in message
+
+
+def test_a_silent_solver_is_stopped_as_hung(tmp_path, foam_env):
+    folder = case.write_case(config.from_mapping(SMALL), tmp_path / "hangs")
+    silent = tmp_path / "silentFoam"
+    silent.write_text("#!/bin/sh\necho 'Time = 0.02'\nexec sleep 60\n")
+    silent.chmod(0o755)
+    limits = DivergenceLimits(hang_timeout=2.0)
+    with pytest.raises(run.RunError, match=r"wrote nothing for 2 s at t = 0.02 and was stopped as hung"):
+        run.run_case(folder, progress=False, solver=str(silent), limits=limits)
 
 
 def test_two_ranks_match_serial(tmp_path, foam_env):

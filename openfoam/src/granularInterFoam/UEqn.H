@@ -1,19 +1,27 @@
     MRF.correctBoundaryVelocity(U);
 
-    fvVectorMatrix UEqn
-    (
-        fvm::ddt(rho, U) + fvm::div(rhoPhi, U)
-      + MRF.DDt(rho, U)
-      + turbulence->divDevRhoReff(dilatancy.stressDensity(rho), U)
-     ==
-        fvOptions(rho, U)
-    );
+    // granular: the momentum matrix is a function so that the nonlocal
+    // coupling (viscosityFollowsU.H) can assemble it again with a newer
+    // viscosity between pressure correctors
+    const auto momentumMatrix = [&]()
+    {
+        tmp<fvVectorMatrix> tUEqn
+        (
+            fvm::ddt(rho, U) + fvm::div(rhoPhi, U)
+          + MRF.DDt(rho, U)
+          + turbulence->divDevRhoReff(dilatancy.stressDensity(rho), U)
+         ==
+            fvOptions(rho, U)
+        );
 
-    #include "yieldedStress.H"
+        tUEqn.ref().relax();
 
-    UEqn.relax();
+        fvOptions.constrain(tUEqn.ref());
 
-    fvOptions.constrain(UEqn);
+        return tUEqn;
+    };
+
+    fvVectorMatrix UEqn(momentumMatrix());
 
     if (pimple.momentumPredictor())
     {

@@ -61,6 +61,15 @@ void Foam::viscosityModels::muINonlocal::readNonlocalCoeffs()
     );
     alphaName_ = muICoeffs_.getOrDefault<word>("alpha", "alpha.granular");
 
+    const word form(muICoeffs_.getOrDefault<word>("localFluidity", "rate"));
+    if (form != "rate" && form != "stress")
+    {
+        FatalIOErrorInFunction(muICoeffs_)
+            << "muINonlocal: localFluidity " << form
+            << " is unknown; allowed: rate, stress" << exit(FatalIOError);
+    }
+    stressLocal_ = (form == "stress");
+
     if (A_ < 0 || xiMin_.value() <= 0)
     {
         FatalIOErrorInFunction(muICoeffs_)
@@ -70,19 +79,84 @@ void Foam::viscosityModels::muINonlocal::readNonlocalCoeffs()
 }
 
 
+void Foam::viscosityModels::muINonlocal::localFluidity
+(
+    const volScalarField& gammaDot,
+    const volScalarField& pPlus,
+    volScalarField& gLocal,
+    volScalarField& k
+)
+{
+    const scalar mus = law_.mus();
+    const scalar dmu = law_.dmu();
+    const dimensionedScalar Ad2(sqr(A_*law_.d()));
+    const dimensionedScalar kMax(1/sqr(xiMin_));
+
+    if (!stressLocal_)
+    {
+        gLocal = gammaDot/law_.mu(gammaDot, pPlus);
+
+        // k = dmu I/(I_0 A^2 d^2), written without dividing by p+
+        const volScalarField shear(gammaDot*law_.d());
+        k = dmu*shear
+           /max
+            (
+                law_.I0()*Ad2*sqrt(pPlus/law_.rhos()),
+                dmu*shear/kMax
+            );
+        return;
+    }
+
+    // The stress ratio of the stress just balanced: eta of the previous
+    // correction times this shear rate, held below muSigmaMax without
+    // dividing by p+ = 0 (where the grains are free)
+    const dimensionedScalar muSigmaMax("muSigmaMax", dimless, mus + dmu*(1 - 1e-2));
+    const volScalarField stress(nu_*rho_*gammaDot);
+    const dimensionedScalar pSmall("pSmall", dimPressure, VSMALL);
+    const volScalarField muSigma
+    (
+        stress/max(max(pPlus, stress/muSigmaMax), pSmall)
+    );
+    if (debug)
+    {
+        Info<< "muINonlocal: nu " << gMin(nu_) << " " << gMax(nu_)
+            << " gammaDot " << gMin(gammaDot) << " " << gMax(gammaDot)
+            << " stress " << gMin(stress) << " " << gMax(stress)
+            << " muSigma " << gMin(muSigma) << " " << gMax(muSigma) << endl;
+    }
+    const volScalarField excess(muSigma - mus);
+    const volScalarField room(mus + dmu - muSigma);
+
+    gLocal =
+        sqrt(pPlus/law_.rhos())/law_.d()
+       *law_.I0()*max(excess, dimensionedScalar(dimless, Zero))
+       /(room*max(muSigma, dimensionedScalar("muSmall", dimless, mus + SMALL)));
+
+    k = min(dmu*mag(excess)/(Ad2*room), kMax);
+}
+
+
 void Foam::viscosityModels::muINonlocal::correctFluidity
 (
     const volScalarField& gammaDot,
     const volScalarField& pPlus
 )
 {
-    const volScalarField gLocal(gammaDot/law_.mu(gammaDot, pPlus));
+    const volScalarField gRate(gammaDot/law_.mu(gammaDot, pPlus));
 
-    if (A_ == 0)
+    if (A_ == 0 && !stressLocal_)
     {
         // Local: the boundary conditions have nothing to act on, and the
         // walls' faces keep their local viscosity too
-        g_ == gLocal;
+        g_ == gRate;
+        return;
+    }
+
+    // The fluidity follows the velocity: the viscosity is corrected after
+    // every MULES corrector as well, but g is solved again only once U has
+    // changed (once per outer corrector)
+    if (U_.eventNo() == UEvent_)
+    {
         return;
     }
 
@@ -99,27 +173,39 @@ void Foam::viscosityModels::muINonlocal::correctFluidity
     );
 
     const dimensionedScalar kMax(1/sqr(xiMin_));
-    const volScalarField shear(gammaDot*law_.d());
-    const volScalarField k
+    volScalarField gLocal("fluidityLocal", gRate);
+    volScalarField k
     (
-        law_.dmu()*shear
-       /max
-        (
-            law_.I0()*sqr(A_*law_.d())*sqrt(pPlus/law_.rhos()),
-            law_.dmu()*shear/kMax
-        )
+        IOobject("fluidityK", mesh.time().timeName(), mesh),
+        mesh,
+        dimensionedScalar(dimless/dimArea, Zero)
     );
+    localFluidity(gammaDot, pPlus, gLocal, k);
+
+    // the air keeps the rate form's local viscosity, as in muI
     const volScalarField coeff(granular*k + (scalar(1) - granular)*kMax);
+    const volScalarField source(granular*gLocal + (scalar(1) - granular)*gRate);
 
     fvScalarMatrix gEqn
     (
         fvm::Sp(coeff, g_)
       - fvm::laplacian(granularFaces, g_, "laplacian(fluidity)")
      ==
-        coeff*gLocal
+        coeff*source
     );
 
+    // fvSolution's relaxationFactors { fields { fluidity f; } }, if set,
+    // damps the fluidity's change between corrections; none: g as solved
+    g_.storePrevIter();
     gEqn.solve();
+    g_.relax();
+    UEvent_ = U_.eventNo();
+
+    if (debug && mesh.time().writeTime())
+    {
+        gLocal.write();
+        k.write();
+    }
 }
 
 
@@ -149,6 +235,8 @@ Foam::viscosityModels::muINonlocal::muINonlocal
     muI(name, viscosityProperties, U, phi, typeName + "Coeffs"),
     A_(0),
     xiMin_("xi_min", dimLength, 1e-3),
+    stressLocal_(false),
+    UEvent_(-1),
     alphaName_("alpha.granular"),
     g_
     (

@@ -52,6 +52,26 @@ Description
     the orifice) and neither sources nor sinks fluidity. In the air g = g_l,
     so the air's cells keep the local viscosity they would have in muI.
 
+    The local fluidity (localFluidity) is either
+    - "rate", the model as specified: g_l = |gd|/mu(I), from the shear
+      rate. It is zero at rest, so a static zone is its own fixed point.
+    - "stress", Kamrin and Koval's: g_l from the stress ratio
+      mu_sigma = eta |gd|/p+ of the stress the momentum equation has just
+      balanced (eta of the last momentum solve: g is solved once per change
+      of U), by inverting mu(I):
+          g_l = sqrt(p+/rho_s)/d I(mu_sigma)/mu_sigma,
+          I(mu) = I_0 (mu - mu_s)/(mu_s + dmu - mu)   (mu_s < mu),
+          g_l = 0                                       (mu <= mu_s),
+      with mu_sigma held below mu_s + dmu (1 - 1e-2), I(mu) <= 99 I_0, and
+      the cooperativity length of the same mu_sigma,
+          1/xi^2 = dmu |mu - mu_s|/(A^2 d^2 (mu_s + dmu - mu)),
+      which is finite below yield: fluidity decays there over xi instead of
+      spreading unattenuated. The two agree in steady simple shear
+      (mu_sigma = mu(I)); they differ where the material is at the eta_max
+      cap: there the rate form gives g_l ~ |gd| ~ 0 whatever the stress,
+      the stress form a g_l that is positive wherever the stress exceeds
+      yield, so a silo at rest yields as the local model does.
+
     The equation is solved each time the mixture's viscosity is corrected:
     in interFoam and granularInterFoam once per outer (PIMPLE) corrector,
     after the phase fraction and before the momentum equation, with the p
@@ -74,6 +94,7 @@ Description
         {
             // all of muICoeffs, and
             A           0.5;        // nonlocal amplitude
+            localFluidity rate;     // optional: rate (default) or stress
             xi_min      1e-3;       // optional, xi where p+ -> 0
             alpha       alpha.granular; // optional, the phase fraction
         }
@@ -109,6 +130,14 @@ class muINonlocal
 
         scalar A_;
         dimensionedScalar xiMin_;
+
+        //- g_l from the stress ratio (Kamrin and Koval) instead of the rate
+        bool stressLocal_;
+
+        //- U's event number when g was last solved: g is solved once per
+        //  change of U, so the stress form's stress is that of the viscosity
+        //  U was solved with, however often the viscosity is corrected
+        label UEvent_;
         word alphaName_;
 
         //- The fluidity
@@ -118,6 +147,16 @@ class muINonlocal
     // Private Member Functions
 
         void readNonlocalCoeffs();
+
+        //- The local fluidity g_l and k = 1/xi^2 (before the cap kMax) of
+        //  the chosen form
+        void localFluidity
+        (
+            const volScalarField& gammaDot,
+            const volScalarField& pPlus,
+            volScalarField& gLocal,
+            volScalarField& k
+        );
 
         //- Solve for g with the bounded shear rate and p+
         void correctFluidity
