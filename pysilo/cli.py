@@ -9,6 +9,7 @@ from pathlib import Path
 
 from . import case as case_module
 from . import config as config_module
+from . import pipeline
 from . import post as post_module
 from . import run as run_module
 from . import validation
@@ -103,26 +104,21 @@ def _print_results(folder: Path, results: dict) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    folder = Path(args.case)
     if args.resume and args.force:
         raise ConfigError("--resume and --force exclude each other")
-    if args.resume:
-        if not (folder / case_module.CONFIG_NAME).is_file():
-            raise ConfigError(f"--resume: {folder} holds no pysilo case")
-    else:
-        case_module.write_case(_config(args), folder, force=args.force)
-    config = config_module.load(folder / case_module.CONFIG_NAME)
-    record = run_module.run_configured(
-        folder, ranks=args.np, resume=args.resume,
-        stop_when=post_module.convergence_watch(folder, config),
+    if args.resume and not (Path(args.case) / case_module.CONFIG_NAME).is_file():
+        raise ConfigError(f"--resume: {args.case} holds no pysilo case")
+    silo = pipeline.run_silo(
+        None if args.resume else _config(args), Path(args.case),
+        ranks=args.np, resume=args.resume, force=args.force,
     )
-    if record.status == "converged":
-        print(f"{folder}: Q converged within {config.stop_tolerance:g}; stopped at t = {record.reached_time:g}")
-    if record.status == "interrupted":
-        print(f"{folder}: interrupted at t = {record.reached_time:g}; continue with --resume")
+    if silo.record.status == "converged":
+        print(f"{silo.folder}: Q converged within {silo.config.stop_tolerance:g}; "
+              f"stopped at t = {silo.record.reached_time:g}")
+    if silo.interrupted:
+        print(f"{silo.folder}: interrupted at t = {silo.record.reached_time:g}; continue with --resume")
         return 130
-    results = post_module.post_process(folder, cost=record.to_dict())
-    _print_results(folder, results)
+    _print_results(silo.folder, silo.results)
     return 0
 
 

@@ -35,12 +35,6 @@ class Numerics:
     #: The largest ratio of SIMPLEC's mobility to 1/A (pimpleFoam caps it at 10,
     #: which under the cap undoes most of the gain)
     consistent_max_ratio: float = 1e4
-    #: The viscosity corrected (for the nonlocal model: the fluidity solved
-    #: again) after each pressure corrector but the last, and the momentum
-    #: matrix assembled again with it (granularInterFoam's
-    #: viscosityFollowsU.H): nCorrectors viscosity updates per step instead
-    #: of one (docs/nonlocal.md)
-    viscosity_follows_u: bool = False
     #: The bound on the viscous number dt*sum(nu |Sf| deltaCoeff)/V, about
     #: 260 under the eta_max cap at dt 0.02 and 128 across: with the
     #: predictor, 40 keeps its implicit mu(I) stress from jamming the flow
@@ -59,7 +53,6 @@ class Numerics:
             "adjust_time_step": "yes" if self.adjust_time_step else "no",
             "consistent": "yes" if self.consistent else "no",
             "consistent_max_ratio": self.consistent_max_ratio,
-            "viscosity_follows_u": "yes" if self.viscosity_follows_u else "no",
             "max_viscous_number": self.max_viscous_number,
         }
 

@@ -15,12 +15,9 @@ import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.figure import Figure
 import numpy as np  # noqa: E402
-from matplotlib.tri import Triangulation  # noqa: E402
+from matplotlib.tri import Triangulation
 from numpy.typing import NDArray  # noqa: E402
 
 from . import config as config_module  # noqa: E402
@@ -226,7 +223,8 @@ def contour_plots(case: Path, config: RunConfig, time: str, out_dir: Path) -> li
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for name, (values, label, cmap) in fields.items():
-        fig, ax = plt.subplots(figsize=(5.2, 5))
+        fig = Figure(figsize=(5.2, 5))
+        ax = fig.subplots()
         shown = ax.tricontourf(tri, values, levels=40, cmap=cmap)
         fig.colorbar(shown, ax=ax, label=label)
         silo = config.scene.silo
@@ -244,7 +242,6 @@ def contour_plots(case: Path, config: RunConfig, time: str, out_dir: Path) -> li
         ax.set_title(f"{config.scene.insert.shape}: {name} at t = {float(time):g}")
         path = out_dir / f"{name}.png"
         fig.savefig(path, dpi=110, bbox_inches="tight")
-        plt.close(fig)
         written.append(path)
     return written
 

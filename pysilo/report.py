@@ -6,10 +6,7 @@ import html
 import shutil
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.figure import Figure
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
@@ -29,14 +26,16 @@ def build_report(directory: Path) -> Path:
 
     if not done.empty:
         names = _labels(done, varying)
-        fig, ax = plt.subplots(figsize=(6, 3.2))
+        fig = Figure(figsize=(6, 3.2))
+        ax = fig.subplots()
         ax.bar(names, done.Q, yerr=done.Q_uncertainty, color="steelblue", capsize=3)
         ax.set_ylabel("Q / sqrt(g d^3)")
         ax.set_title("Flow rate")
         ax.tick_params(axis="x", rotation=30)
         sections.append(_figure(fig, out / "flow_rate.png", "Flow rate per case, with its uncertainty"))
 
-        fig, ax = plt.subplots(figsize=(6, 3.2))
+        fig = Figure(figsize=(6, 3.2))
+        ax = fig.subplots()
         x = np.arange(len(names))
         ax.bar(x - 0.2, done.static_above_insert, 0.4, label="above the insert")
         ax.bar(x + 0.2, done.static_rest, 0.4, label="elsewhere")
@@ -55,7 +54,8 @@ def build_report(directory: Path) -> Path:
                 suffix = "" if len(models) == 1 else f"_{model}"
                 for column, title in (("Q", "Q"), ("static_fraction", "static fraction")):
                     grid = subset.pivot_table(index="insert.gap", columns="insert.width", values=column)
-                    fig, ax = plt.subplots(figsize=(5, 4))
+                    fig = Figure(figsize=(5, 4))
+                    ax = fig.subplots()
                     shown = ax.pcolormesh(
                         _edges(grid.columns.to_numpy(float)), _edges(grid.index.to_numpy(float)),
                         grid.to_numpy(), shading="flat", cmap="viridis",
@@ -118,7 +118,8 @@ def _against_base(done: pd.DataFrame, others: list[str], out: Path) -> list[str]
     keys = others or ["case"]
     sections = []
     for column, title in (("Q", "Q"), ("static_fraction", "static fraction")):
-        fig, ax = plt.subplots(figsize=(4.5, 4.5))
+        fig = Figure(figsize=(4.5, 4.5))
+        ax = fig.subplots()
         reference = base.set_index(keys)[column]
         values = [reference.to_numpy()]
         for model in sorted(set(done.model) - {"base"}):
@@ -163,5 +164,4 @@ def _table_html(table: pd.DataFrame, varying: list[str]) -> str:
 
 def _figure(fig, path: Path, caption: str) -> str:
     fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
     return f'<figure><img src="{path.name}" alt="{html.escape(caption)}"><figcaption>{html.escape(caption)}</figcaption></figure>'

@@ -27,7 +27,7 @@ import yaml
 
 from . import case as case_module
 from . import config as config_module
-from . import post, run
+from . import pipeline, run
 from .config import MODELS
 from .mesh_error import known_dt_error, known_error
 
@@ -143,17 +143,14 @@ def run_one(spec: CaseSpec, folder: Path, ranks: int = 1) -> dict[str, Any]:
     failed = folder / "failed.json"
     failed.unlink(missing_ok=True)
     try:
-        config = config_module.from_mapping(spec.config)
-        watch = post.convergence_watch(folder, config)
-        if (folder / case_module.CONFIG_NAME).is_file() and run.has_results(folder):
-            record = run.run_configured(folder, ranks=ranks, resume=True, progress=False, stop_when=watch)
-        else:
-            case_module.write_case(config, folder, force=True)
-            record = run.run_configured(folder, ranks=ranks, progress=False, stop_when=watch)
-        if record.status == "interrupted":
+        resume = (folder / case_module.CONFIG_NAME).is_file() and run.has_results(folder)
+        silo = pipeline.run_silo(
+            None if resume else config_module.from_mapping(spec.config), folder,
+            ranks=ranks, resume=resume, force=not resume, progress=False,
+        )
+        if silo.interrupted:
             raise KeyboardInterrupt
-        results = post.post_process(folder, cost=record.to_dict())
-        return _row(spec, results)
+        return _row(spec, silo.results)
     except KeyboardInterrupt:
         raise
     except Exception as exc:  # recorded, and the sweep carries on

@@ -195,14 +195,9 @@ int main(int argc, char *argv[])
             #include "UEqn.H"
 
             // --- Pressure corrector loop
-            const bool viscosityFollowsU
-            (
-                pimple.dict().getOrDefault<Switch>("viscosityFollowsU", false)
-            );
             while (pimple.correct())
             {
                 #include "pEqn.H"
-                #include "viscosityFollowsU.H"
             }
 
             if (pimple.turbCorr())

@@ -9,12 +9,12 @@
     }
 
     volVectorField HbyA(constrainHbyA(rAU()*UEqn.H(), U, p_rgh));
-    surfaceScalarField phiHbyA("phiHbyA", fvc::flux(HbyA));
-    if (pimple.dict().getOrDefault<bool>("ddtCorr", true))
-    {
-        phiHbyA +=
-            MRF.zeroFilter(fvc::interpolate(rho*rAU())*fvc::ddtCorr(U, phi, Uf));
-    }
+    surfaceScalarField phiHbyA
+    (
+        "phiHbyA",
+        fvc::flux(HbyA)
+      + MRF.zeroFilter(fvc::interpolate(rho*rAU())*fvc::ddtCorr(U, phi, Uf))
+    );
     MRF.makeRelative(phiHbyA);
 
     if (p_rgh.needReference())
