@@ -179,7 +179,8 @@ def _judge(
         others = group[group.Q != q0] if how.startswith("smallest") else group
         within = others[(others.Q - q0).abs() <= TOLERANCE * q0]
         largest[variant] = float(within.max_dt.max()) if len(within) else None
-        lines.append(f"  {variant}: own dt -> 0 value {own:.4f}" if own is not None else f"  {variant}: own dt -> 0 value -")
+        own_text = f"{own:.4f}" if own is not None else "-"
+        lines.append(f"  {variant}: own dt -> 0 value {own_text}")
         lines.append(
             f"  {variant}: largest max dt within {TOLERANCE:.0%}: "
             + (f"{largest[variant]:g}" if largest[variant] else "none of those run")

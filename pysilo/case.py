@@ -10,8 +10,8 @@ from . import config as config_module
 from . import foam
 from .config import RunConfig
 from .mesh import MeshQuality, check, mesh_values, write_insert_surface
-from .templating import render_case
 from .numerics import transport_values
+from .templating import render_case
 
 CONFIG_NAME = "pysilo.yaml"
 #: Where a case with a spin-up keeps the extension's dictionaries until the switch
@@ -76,7 +76,15 @@ def write_case(
     if config.spin_up_time > 0:
         # the spin-up's case is the base model's, to spin_up; the extension's
         # dictionaries wait in EXTENSION_DIR for switch_to_extension
-        base = dataclasses.replace(config, model="base", spin_up=0.0, end_time=config.spin_up)
+        # and, being the base model's, it takes the base model's step limits
+        base = dataclasses.replace(
+            config, model="base", spin_up=0.0, end_time=config.spin_up,
+            numerics=dataclasses.replace(
+                config.numerics,
+                max_co=config_module.SILO_NUMERICS.max_co,
+                max_delta_t=config_module.SILO_NUMERICS.max_delta_t,
+            ),
+        )
         values = case_values(base, solver)
         # the spin-up must write its last time, from which the extension goes on
         values["write_interval"] = _dividing(config.spin_up, values["write_interval"])

@@ -9,10 +9,9 @@ from pathlib import Path
 
 from . import case as case_module
 from . import config as config_module
-from . import pipeline
+from . import pipeline, validation
 from . import post as post_module
 from . import run as run_module
-from . import validation
 from .config import ConfigError
 from .foam import FoamError
 

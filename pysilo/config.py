@@ -23,8 +23,8 @@ import yaml
 
 from .geometry import GeometryError, Insert, Scene, Silo
 from .mesh import MeshSettings, mesh_values
-from .rheology import MuIParameters
 from .numerics import ETA_AIR, MODELS, NONLOCAL_MODELS, Numerics
+from .rheology import MuIParameters
 
 #: The default numerics of silo runs, from benchmarks/timestep_study.py
 #: (docs/coupling.md): the momentum predictor off (its implicit mu(I) stress
@@ -37,11 +37,14 @@ SILO_NUMERICS = Numerics(
 
 
 
-#: The default max dt of the models with the nonlocal fluidity, where the
-#: file sets none: at SILO_NUMERICS' 0.02 the reference silo's nonlocal Q is
-#: 16% below its value at 0.005 on a uniform 128 mesh, at 0.01 0.8% above
-#: it; on the default mesh (2 orifice levels) 0.01 is still 6% below
-#: (docs/nonlocal.md, docs/timestep-study.md)
+#: The default step of the models with the nonlocal fluidity, where the file
+#: sets none: a Courant number of 0.04, and dt at most 0.01. Their Q moves
+#: with the step far more than the base model's, and the threshold goes with
+#: the orifice's cells: on the default mesh, against max dt 0.00125, Q is
+#: 18% low at max dt 0.01 (Courant number 0.14), 13% at 0.005 (0.07) and
+#: 0.5% at 0.0025 (0.04); on 128 uniform, 0.8% at 0.01 (about 0.03) and 16%
+#: at 0.02 (docs/nonlocal.md)
+NONLOCAL_MAX_CO = 0.04
 NONLOCAL_MAX_DELTA_T = 0.01
 
 
@@ -77,7 +80,7 @@ class RunConfig:
         """The spin-up this run makes: run.spin_up for an extension, 0 for base."""
         return self.spin_up if self.model != "base" else 0.0
 
-    def validate(self) -> "RunConfig":
+    def validate(self) -> RunConfig:
         try:
             self.scene.validate()
             self.mesh.validate()
@@ -189,6 +192,7 @@ def _default_numerics(model: Any) -> dict[str, Any]:
     defaults = dataclasses.asdict(SILO_NUMERICS)
     if model in NONLOCAL_MODELS:
         defaults["max_delta_t"] = NONLOCAL_MAX_DELTA_T
+        defaults["max_co"] = NONLOCAL_MAX_CO
     return defaults
 
 

@@ -1,6 +1,6 @@
-"""The nonlocal fluidity model (SPEC 5) in plain numpy and scipy, and its
+"""The nonlocal fluidity model (docs/model.md) in plain numpy and scipy, and its
 reference solutions: the two-zone closed form and the incline's
-boundary-value problem (SPEC 8).
+boundary-value problem (docs/model.md).
 
 The same formulas as `openfoam/src/muIViscosity/muINonlocal.C`:
 

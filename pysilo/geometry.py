@@ -1,4 +1,4 @@
-"""Silo and insert geometry (SPEC 2): shapes, exact areas, validation. No I/O.
+"""Silo and insert geometry (docs/model.md): shapes, exact areas, validation. No I/O.
 
 Lengths are in particle diameters d. The silo is [0, width] x [0, height]
 with a centred orifice in its base; an insert is a closed shape inside it.
@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 SHAPES = ("none", "diamond", "square", "circle", "triangle_up", "triangle_down", "polygon")
-#: The reference orifice width W of SPEC 2; inserts default to sizes in W.
+#: The reference orifice width W (docs/model.md); inserts default to sizes in W.
 REFERENCE_ORIFICE = 9.375
 MIN_CELLS_ACROSS_ORIFICE = 8
 
@@ -56,7 +56,7 @@ class Insert:
     """An insert: `shape` of `width` x `height`, centred on x, placed by `top` or `gap`.
 
     `top` is the height of the insert's highest point, `gap` that of its
-    lowest point above the base (SPEC's H_i); give one of them. `vertices`
+    lowest point above the base (the model's H_i); give one of them. `vertices`
     (a polygon's outline, any orientation) are relative to the centre of its
     bounding box; width and height then follow from them.
     """
@@ -70,7 +70,7 @@ class Insert:
     vertices: tuple[tuple[float, float], ...] | None = None
 
     def size(self) -> tuple[float, float]:
-        """(width, height), with SPEC's defaults in the orifice width W."""
+        """(width, height), with the model's defaults in the orifice width W."""
         if self.shape == "polygon":
             pts = self._polygon_points()
             return float(np.ptp(pts[:, 0])), float(np.ptp(pts[:, 1]))

@@ -1,6 +1,6 @@
 """From a scene to a 2D OpenFOAM mesh.
 
-Route (chosen on ../shared/notes/python-libs-and-meshing.md): blockMesh
+Route (chosen on measurements, docs/meshing.md): blockMesh
 makes the silo in three block columns, so the orifice is an exact patch; with
 an insert, snappyHexMesh cuts the insert (an extruded STL prism) out of a
 one-cell-thick mesh of cubic cells, refined `refinement` levels next to it,

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from .rheology import MuIParameters
 
-#: Air's dynamic viscosity in rho_s d sqrt(g d). SPEC leaves it open; real air
+#: Air's dynamic viscosity in rho_s d sqrt(g d). The model leaves it open; real air
 #: is about 7e-5 for 1 mm grains of 2500 kg/m^3. 1e-3 is kept for a milder
 #: contrast with the grains' eta (up to 1800); it is 6 orders below that.
 ETA_AIR = 1e-3
@@ -57,7 +57,7 @@ class Numerics:
         }
 
 
-#: The rheology models (SPEC 3 to 5) and what each switches on.
+#: The rheology models (docs/model.md) and what each switches on.
 MODELS = ("base", "dilatancy", "nonlocal", "both")
 #: the models with the pseudo-dilatancy, and those with the nonlocal fluidity
 DILATANT_MODELS = ("dilatancy", "both")

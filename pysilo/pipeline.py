@@ -10,8 +10,7 @@ from typing import Any
 
 from . import case as case_module
 from . import config as config_module
-from . import post
-from . import run
+from . import post, run
 from .config import ConfigError, RunConfig
 
 

@@ -1,4 +1,4 @@
-"""Post-processing of a silo run (SPEC 6): flow rate, static fraction, contours.
+"""Post-processing of a silo run (docs/model.md): flow rate, static fraction, contours.
 
 Q comes from a straight-line fit of the granular mass M(t) over a steady
 window found from the data: the discharge rate -dM/dt, smoothed over
@@ -15,8 +15,8 @@ import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from matplotlib.figure import Figure
 import numpy as np  # noqa: E402
+from matplotlib.figure import Figure
 from matplotlib.tri import Triangulation
 from numpy.typing import NDArray  # noqa: E402
 
@@ -31,7 +31,7 @@ from .fields import (  # noqa: E402
 )
 
 STATIC_SPEED = 1e-3
-"""|u| below which granular material counts as static (SPEC 6), in sqrt(g d)."""
+"""|u| below which granular material counts as static (docs/model.md), in sqrt(g d)."""
 
 
 class PostError(RuntimeError):
@@ -190,7 +190,7 @@ def static_fraction(case: Path, config: RunConfig, time: str) -> StaticFraction:
     grains = alpha >= 0.5
     static = grains & (speed < STATIC_SPEED)
     silo = config.scene.silo
-    # SPEC 6's region above the insert, y > 75 and |x - 75| < 37.5 in the
+    # the model's region above the insert, y > 75 and |x - 75| < 37.5 in the
     # reference silo, generalised: above the insert's top (the silo's
     # mid-height without one), within a quarter of the width of the axis
     floor = config.scene.insert.bounds()[3] if config.scene.has_insert else 0.5 * silo.height

@@ -6,9 +6,9 @@ import html
 import shutil
 from pathlib import Path
 
-from matplotlib.figure import Figure
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+from matplotlib.figure import Figure
 
 
 def build_report(directory: Path) -> Path:
@@ -164,4 +164,5 @@ def _table_html(table: pd.DataFrame, varying: list[str]) -> str:
 
 def _figure(fig, path: Path, caption: str) -> str:
     fig.savefig(path, dpi=110, bbox_inches="tight")
-    return f'<figure><img src="{path.name}" alt="{html.escape(caption)}"><figcaption>{html.escape(caption)}</figcaption></figure>'
+    text = html.escape(caption)
+    return f'<figure><img src="{path.name}" alt="{text}"><figcaption>{text}</figcaption></figure>'

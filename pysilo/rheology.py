@@ -1,7 +1,7 @@
-"""The mu(I) rheology (SPEC 3) and its analytic checks (SPEC 8), in plain numpy.
+"""The mu(I) rheology (docs/model.md) and its analytic checks (docs/model.md), in plain numpy.
 
 The same formulas as `openfoam/src/muIViscosity/muILaw.H`; the tests hold the
-two against each other. All quantities are in the units of SPEC 1.
+two against each other. All quantities are in the units of docs/model.md.
 """
 
 from __future__ import annotations
@@ -14,10 +14,10 @@ from numpy.typing import ArrayLike, NDArray
 
 @dataclass(frozen=True)
 class MuIParameters:
-    """Coefficients of the rheology (defaults: SPEC 3).
+    """Coefficients of the rheology (defaults: docs/model.md).
 
-    phi_min and phi_grad are the pseudo-dilatancy's (SPEC 4), A and
-    g_insert (the insert's fixed fluidity) the nonlocal model's (SPEC 5);
+    phi_min and phi_grad are the pseudo-dilatancy's (docs/model.md), A and
+    g_insert (the insert's fixed fluidity) the nonlocal model's (docs/model.md);
     the base model ignores them.
     """
 
@@ -113,7 +113,7 @@ def bagnold_velocity(
     mu(I(y)) = tau/p = tan(theta) (h - y)/(h - y + delta), delta = p_s/(rho_b cos),
     and u = integral of I sqrt(p/rho_s)/d dy.
 
-    With p_s = 0, mu = tan(theta) throughout and this is SPEC 8's Bagnold
+    With p_s = 0, mu = tan(theta) throughout and this is the model's Bagnold
     profile u = (2/3) I_t sqrt(rho_b g cos/rho_s)/d (h^1.5 - (h - y)^1.5),
     evaluated in closed form. With p_s > 0 (a layer of air, as the solver
     has it) the integral is done numerically on `samples` points; the air

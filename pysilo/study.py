@@ -38,7 +38,7 @@ SPIN_UP = 15.0
 
 
 def preset(name: str) -> dict[str, Any]:
-    """A study's preset grid (SPEC 7). The extensions start after a
+    """A study's preset grid (docs/model.md). The extensions start after a
     base-model spin-up."""
     presets: dict[str, dict[str, Any]] = {
         "shapes": {"base": {}, "grid": {"insert.shape": SHAPES}},

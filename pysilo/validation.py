@@ -1,4 +1,4 @@
-"""Validation cases with known answers (SPEC 8): build, run, compare.
+"""Validation cases with known answers (docs/model.md): build, run, compare.
 
 Each function renders a case from `templates/`, runs it with OpenFOAM and
 returns plain data (arrays and numbers) for the tests and benchmarks.
@@ -31,6 +31,7 @@ from .mesh import MeshSettings
 from .numerics import DILATANT_MODELS, ETA_AIR, Numerics, transport_values
 from .rheology import MuIParameters
 from .templating import render_case
+
 
 def solve(case: Path, solver: str = "granularInterFoam", timeout: float | None = None) -> Path:
     return foam.run([solver], case, log_name="solver", timeout=timeout)

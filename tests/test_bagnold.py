@@ -1,4 +1,4 @@
-"""Steady flow down a rough incline against the Bagnold profile (SPEC 8).
+"""Steady flow down a rough incline against the Bagnold profile (docs/model.md).
 
 A 20 d layer under 5 d of still air, periodic along the slope. The analytic
 profile includes the air's weight on the surface (see

@@ -1,4 +1,4 @@
-"""Pseudo-dilatancy in granularInterFoam (SPEC 4): its parameters checked,
+"""Pseudo-dilatancy in granularInterFoam (docs/model.md): its parameters checked,
 the base model recovered with phi_grad = 0, the grains' mass conserved over
 a discharge, and a coarse silo's Q against the base model's (printed, not
 asserted: it rests on the relaxation strain and the dilatation bound,

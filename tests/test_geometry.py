@@ -1,11 +1,11 @@
-"""Shapes, exact areas and the validation of silos and inserts (SPEC 2)."""
+"""Shapes, exact areas and the validation of silos and inserts (docs/model.md)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from pysilo.geometry import GeometryError, Insert, Scene, Silo, cell_size, _signed_area
+from pysilo.geometry import GeometryError, Insert, Scene, Silo, _signed_area, cell_size
 
 W = 9.375
 
@@ -26,7 +26,7 @@ def test_default_sizes_and_exact_areas(shape, area):
     outline = insert.outline()
     # the outline is counter-clockwise and encloses the exact area
     assert _signed_area(outline) == pytest.approx(area, rel=3e-5 if shape == "circle" else 1e-14)
-    # SPEC 2 placement: centred on x = 75, top at y = 75
+    # The reference placement: centred on x = 75, top at y = 75
     x0, x1, y0, y1 = insert.bounds()
     assert (0.5 * (x0 + x1), y1) == pytest.approx((75.0, 75.0))
     assert outline[:, 1].max() == pytest.approx(75.0)

@@ -1,8 +1,8 @@
 """Silo meshes: checkMesh passes, each insert's area within 1%, orifice exact."""
 
 import numpy as np
-from matplotlib.path import Path
 import pytest
+from matplotlib.path import Path
 
 from pysilo import case, config
 from pysilo.fields import cell_centres

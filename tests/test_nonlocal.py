@@ -1,5 +1,5 @@
 """The nonlocal fluidity model (muINonlocal) against closed forms, a 1D
-boundary-value solution and the base model it must reduce to (SPEC 5, 8)."""
+boundary-value solution and the base model it must reduce to (docs/model.md)."""
 
 import math
 
@@ -135,7 +135,8 @@ def test_spin_up_is_checked_and_applies_to_extensions_only():
 def test_local_fluidity_form_is_checked():
     from pysilo import config
 
-    with pytest.raises(config.ConfigError, match=r"rheology.local_fluidity = 'strain' is unknown; allowed: rate, stress"):
+    message = r"rheology.local_fluidity = 'strain' is unknown; allowed: rate, stress"
+    with pytest.raises(config.ConfigError, match=message):
         config.from_mapping({"run": {"model": "nonlocal"}, "rheology": {"local_fluidity": "strain"}})
 
 

@@ -1,4 +1,4 @@
-"""The mu(I) law and the incline solution in plain numpy (SPEC 3 and 8)."""
+"""The mu(I) law and the incline solution in plain numpy (docs/model.md)."""
 
 import math
 
@@ -12,7 +12,7 @@ P = MuIParameters()
 
 
 def test_friction_law_limits_and_midpoint():
-    # SPEC 3: mu(0) = mu_s, mu(inf) = mu_s + dmu, mu(I_0) = mu_s + dmu/2
+    # mu(0) = mu_s, mu(inf) = mu_s + dmu, mu(I_0) = mu_s + dmu/2
     assert rheology.friction(0.0) == pytest.approx(0.62, abs=1e-15)
     assert rheology.friction(np.inf) == pytest.approx(1.10, abs=1e-15)
     assert rheology.friction(0.6) == pytest.approx(0.62 + 0.24, abs=1e-15)
@@ -39,12 +39,12 @@ def test_inverse_friction_law():
 
 
 def test_bagnold_closed_form_against_integral():
-    # with a vanishing air weight the numerical integral meets SPEC 8's closed form
+    # with a vanishing air weight the numerical integral meets the model's closed form
     y = np.linspace(0, 20, 41)
     closed = rheology.bagnold_velocity(y, 0.7, 20.0)
     integral = rheology.bagnold_velocity(y, 0.7, 20.0, surface_pressure=1e-12)
     assert integral == pytest.approx(closed, rel=1e-6, abs=1e-9)
-    # SPEC 8 numbers: I_t = I_0 (tan - mu_s)/(mu_s + dmu - tan)
+    # The reference numbers: I_t = I_0 (tan - mu_s)/(mu_s + dmu - tan)
     assert rheology.bagnold_inertial_number(0.7) == pytest.approx(0.12)
     cos = 1 / math.sqrt(1 + 0.49)
     u_surface = (2 / 3) * 0.12 * math.sqrt(P.rho_bulk * cos) * 20**1.5
