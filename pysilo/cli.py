@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 import time
 from pathlib import Path
@@ -177,6 +178,7 @@ def _add_case_options(parser: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pysilo", description=__doc__)
+    parser.add_argument("-v", "--verbose", action="store_true", help="log what each stage does")
     commands = parser.add_subparsers(dest="command", required=True)
 
     mesh = commands.add_parser("mesh", help="write and mesh a silo case, and check the mesh")
@@ -223,6 +225,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if args.verbose:
+        logging.basicConfig(level=logging.INFO, format="pysilo: %(name)s: %(message)s")
     try:
         return args.run(args)
     except (FoamError, ValueError, FileExistsError, run_module.RunError, post_module.PostError) as exc:

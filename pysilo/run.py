@@ -9,6 +9,7 @@ is removed before resuming.
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import re
@@ -25,6 +26,8 @@ from pathlib import Path
 from . import case as case_module
 from . import foam
 from .fields import complete_field_times, times
+
+logger = logging.getLogger(__name__)
 
 #: the signal templates/common/system/controlDict makes "write now and stop"
 WRITE_NOW_SIGNAL = signal.SIGUSR1
@@ -118,6 +121,7 @@ def run_case(
 
     log_path = case / "log.solver"
     mode = "a" if resume and log_path.exists() else "w"
+    logger.info("%s: %s from t = %g to %g", case, " ".join(command), start, end)
     started = time.perf_counter()
     steps, reached, status, failure = 0, start, "completed", None
     fatal: list[str] = []
@@ -198,6 +202,7 @@ def run_case(
             f"last good time {last_good}:\n{tail}",
             case, last_good,
         )
+    logger.info("%s: %s at t = %g after %d steps, %.1f s", case, status, reached, steps, wall)
     return RunRecord(
         case=str(case), ranks=ranks, start_time=start, end_time=end, reached_time=reached,
         steps=steps, wall_time=wall, status=status,

@@ -41,3 +41,28 @@ def test_mesh_command(tmp_path, capsys, foam_env):
     # a second call keeps the case
     assert main(["mesh", str(config), "--case", str(folder)]) == 1
     assert "--force" in capsys.readouterr().err
+
+
+def test_the_cli_and_the_python_api_give_the_same_run(tmp_path, capsys, foam_env):
+    import json
+
+    import pysilo
+
+    settings = {
+        "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+        "insert": {"shape": "none"},
+        "mesh": {"cells_across": 40, "orifice_refinement": 0},
+        "run": {"end_time": 15.0, "stop_tolerance": 0.0},
+    }
+    silo = pysilo.run_silo(pysilo.from_mapping(settings), tmp_path / "python", progress=False)
+    argv = ["run", "--case", str(tmp_path / "cli"), "--shape", "none", "--resolution", "40", "--end-time", "15"]
+    argv += [f"--set={key}" for key in (
+        "silo.width=46.875", "silo.height=60.9375", "silo.fill_height=50.0",
+        "mesh.orifice_refinement=0", "run.stop_tolerance=0",
+    )]
+    assert main(argv) == 0
+    assert "Q = " in capsys.readouterr().out
+    cli = json.loads((tmp_path / "cli" / "results.json").read_text())
+    assert silo.results["flow_rate"]["Q"] > 10
+    assert cli["flow_rate"]["Q"] == pytest.approx(silo.results["flow_rate"]["Q"], rel=1e-9)
+    assert cli["config"] == silo.results["config"]
