@@ -107,7 +107,9 @@ def test_nonlocal_after_a_base_spin_up_keeps_flowing(tmp_path, foam_env):
     settings = {
         "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
         "insert": {"shape": "none"},
-        "mesh": {"cells_across": 40},
+        # uniform: the nonlocal step is Courant-limited, and the orifice
+        # levels' cells would make it four times smaller
+        "mesh": {"cells_across": 40, "orifice_refinement": 0},
         "run": {"end_time": 40.0, "model": "nonlocal", "spin_up": 15.0},
     }
     folder = case.write_case(config.from_mapping(settings), tmp_path / "spun")

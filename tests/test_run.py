@@ -96,6 +96,7 @@ def test_two_ranks_match_serial(tmp_path, foam_env):
     assert (parallel / "12").is_dir()  # reconstructed
 
 
+@pytest.mark.slow
 def test_run_stops_once_q_has_converged(tmp_path, foam_env):
     narrow = {
         "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},

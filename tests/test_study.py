@@ -107,6 +107,7 @@ def test_presets_expand():
     assert all(c.config["run"]["spin_up"] == 15.0 for c in extensions)
 
 
+@pytest.mark.slow
 def test_sweep_on_a_dask_cluster(tmp_path, foam_env):
     from dask.distributed import LocalCluster
 

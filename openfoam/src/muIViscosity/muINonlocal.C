@@ -94,9 +94,8 @@ void Foam::viscosityModels::muINonlocal::localFluidity
 
     if (!stressLocal_)
     {
-        gLocal = gammaDot/law_.mu(gammaDot, pPlus);
-
-        // k = dmu I/(I_0 A^2 d^2), written without dividing by p+
+        // gLocal is the rate form's already; k = dmu I/(I_0 A^2 d^2),
+        // written without dividing by p+
         const volScalarField shear(gammaDot*law_.d());
         k = dmu*shear
            /max
@@ -117,13 +116,6 @@ void Foam::viscosityModels::muINonlocal::localFluidity
     (
         stress/max(max(pPlus, stress/muSigmaMax), pSmall)
     );
-    if (debug)
-    {
-        Info<< "muINonlocal: nu " << gMin(nu_) << " " << gMax(nu_)
-            << " gammaDot " << gMin(gammaDot) << " " << gMax(gammaDot)
-            << " stress " << gMin(stress) << " " << gMax(stress)
-            << " muSigma " << gMin(muSigma) << " " << gMax(muSigma) << endl;
-    }
     const volScalarField excess(muSigma - mus);
     const volScalarField room(mus + dmu - muSigma);
 
@@ -142,13 +134,11 @@ void Foam::viscosityModels::muINonlocal::correctFluidity
     const volScalarField& pPlus
 )
 {
-    const volScalarField gRate(gammaDot/law_.mu(gammaDot, pPlus));
-
     if (A_ == 0 && !stressLocal_)
     {
         // Local: the boundary conditions have nothing to act on, and the
         // walls' faces keep their local viscosity too
-        g_ == gRate;
+        g_ == gammaDot/law_.mu(gammaDot, pPlus);
         return;
     }
 
@@ -159,6 +149,8 @@ void Foam::viscosityModels::muINonlocal::correctFluidity
     {
         return;
     }
+
+    const volScalarField gRate(gammaDot/law_.mu(gammaDot, pPlus));
 
     const fvMesh& mesh = U_.mesh();
     const volScalarField& alpha =
@@ -194,11 +186,7 @@ void Foam::viscosityModels::muINonlocal::correctFluidity
         coeff*source
     );
 
-    // fvSolution's relaxationFactors { fields { fluidity f; } }, if set,
-    // damps the fluidity's change between corrections; none: g as solved
-    g_.storePrevIter();
     gEqn.solve();
-    g_.relax();
     UEvent_ = U_.eventNo();
 
     if (debug && mesh.time().writeTime())

@@ -148,8 +148,8 @@ class muINonlocal
 
         void readNonlocalCoeffs();
 
-        //- The local fluidity g_l and k = 1/xi^2 (before the cap kMax) of
-        //  the chosen form
+        //- The local fluidity g_l (given as the rate form's) and k = 1/xi^2
+        //  of the chosen form
         void localFluidity
         (
             const volScalarField& gammaDot,
