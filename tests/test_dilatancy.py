@@ -59,7 +59,8 @@ def test_grain_mass_lost_is_what_left_through_the_orifice(tmp_path, foam_env):
     assert bulk.min() < 0.55 and np.median(bulk) > 0.59
 
 
-@pytest.mark.parametrize("model", ["dilatancy", pytest.param("both", marks=pytest.mark.slow)])
+@pytest.mark.slow
+@pytest.mark.parametrize("model", ["dilatancy", "both"])
 def test_coarse_silo_discharges_after_a_base_spin_up(tmp_path, foam_env, model):
     from pysilo import case, post, run
 

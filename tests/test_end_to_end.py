@@ -25,7 +25,8 @@ def small(shape: str, mesh: dict | None = None) -> config.RunConfig:
     return config.from_mapping({**SMALL, "insert": {"shape": shape, "top": 35.0}, "mesh": mesh or SMALL["mesh"]})
 
 
-@pytest.mark.parametrize("shape", ["diamond", pytest.param("triangle_up", marks=pytest.mark.slow)])
+@pytest.mark.slow
+@pytest.mark.parametrize("shape", ["diamond", "triangle_up"])
 def test_two_shapes_end_to_end(tmp_path, foam_env, shape):
     folder = case.write_case(small(shape), tmp_path / shape)
     record = run.run_case(folder, progress=False)
