@@ -104,10 +104,6 @@ def _print_results(folder: Path, results: dict) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    if args.resume and args.force:
-        raise ConfigError("--resume and --force exclude each other")
-    if args.resume and not (Path(args.case) / case_module.CONFIG_NAME).is_file():
-        raise ConfigError(f"--resume: {args.case} holds no pysilo case")
     silo = pipeline.run_silo(
         None if args.resume else _config(args), Path(args.case),
         ranks=args.np, resume=args.resume, force=args.force,

@@ -47,11 +47,11 @@ def run_silo(
     base-model spin-up (`run.spin_up`)."""
     folder = Path(folder)
     if resume and force:
-        raise ConfigError("resume and force exclude each other")
+        raise ConfigError("resume (--resume) and force (--force) exclude each other")
     if resume:
         saved = folder / case_module.CONFIG_NAME
         if not saved.is_file():
-            raise ConfigError(f"resume: {folder} holds no pysilo case")
+            raise ConfigError(f"resume (--resume): {folder} holds no pysilo case")
         config = config_module.load(saved)
     else:
         if config is None:
