@@ -67,3 +67,30 @@ def test_the_nonlocal_models_default_to_a_smaller_step():
     # a saved configuration reads back the same
     saved = config.from_mapping(config.from_mapping({"run": {"model": "both"}}).to_mapping())
     assert saved.numerics.max_delta_t == 0.01
+
+
+def test_nonlocal_models_default_to_a_courant_limited_step():
+    # docs/nonlocal.md: the nonlocal Q converges in the step at a Courant number of about 0.04
+    base = config.from_mapping({})
+    assert (base.numerics.max_co, base.numerics.max_delta_t) == (0.5, 0.02)
+    for model in ("nonlocal", "both"):
+        numerics = config.from_mapping({"run": {"model": model}}).numerics
+        assert (numerics.max_co, numerics.max_delta_t) == (0.04, 0.01)
+    own = config.from_mapping({"run": {"model": "nonlocal"}, "numerics": {"max_co": 0.2}}).numerics
+    assert own.max_co == 0.2
+
+
+def test_a_spin_up_runs_at_the_base_models_step(tmp_path, foam_env):
+    from pysilo import case
+
+    settings = {
+        "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+        "insert": {"shape": "none"},
+        "mesh": {"cells_across": 40, "orifice_refinement": 0},
+        "run": {"model": "nonlocal", "spin_up": 5.0, "end_time": 10.0},
+    }
+    folder = case.write_case(config.from_mapping(settings), tmp_path / "spun")
+    spin_up = (folder / "system" / "controlDict").read_text()
+    extension = (folder / case.EXTENSION_DIR / "system" / "controlDict").read_text()
+    assert "maxCo           0.5;" in spin_up and "maxDeltaT       0.02;" in spin_up
+    assert "maxCo           0.04;" in extension and "maxDeltaT       0.01;" in extension
