@@ -85,7 +85,7 @@ void Foam::viscosityModels::muINonlocal::localFluidity
     const volScalarField& pPlus,
     volScalarField& gLocal,
     volScalarField& k
-)
+) const
 {
     const scalar mus = law_.mus();
     const scalar dmu = law_.dmu();
@@ -106,9 +106,10 @@ void Foam::viscosityModels::muINonlocal::localFluidity
         return;
     }
 
-    // The stress ratio of the stress just balanced: eta of the previous
-    // correction times this shear rate, held below muSigmaMax without
-    // dividing by p+ = 0 (where the grains are free)
+    // The stress ratio of the stress just balanced: the viscosity U was
+    // solved with (g is solved once per change of U) times the shear rate
+    // it made, held below muSigmaMax without dividing by p+ = 0 (where the
+    // grains are free)
     const dimensionedScalar muSigmaMax("muSigmaMax", dimless, mus + dmu*(1 - 1e-2));
     const volScalarField stress(nu_*rho_*gammaDot);
     const dimensionedScalar pSmall("pSmall", dimPressure, VSMALL);

@@ -156,7 +156,7 @@ class muINonlocal
             const volScalarField& pPlus,
             volScalarField& gLocal,
             volScalarField& k
-        );
+        ) const;
 
         //- Solve for g with the bounded shear rate and p+
         void correctFluidity
