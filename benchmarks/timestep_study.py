@@ -45,12 +45,11 @@ import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from pysilo import case, config, post, run  # noqa: E402
+from pysilo import case, config, post, run, validation  # noqa: E402
 from pysilo.study import SPIN_UP  # noqa: E402
 
 SILOS = {
-    # 46.875 d wide, the reference orifice on 8 cells at 40 across: seconds per run
-    "narrow": {"silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0}},
+    "narrow": {"silo": validation.NARROW_SILO},
     "reference": {},
 }
 

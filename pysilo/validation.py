@@ -337,6 +337,11 @@ def collapsing_column(
 # ----------------------------------------------------------- silo, no insert
 
 
+#: The narrow silo of the tests and benchmarks (`silo` keys): the reference
+#: orifice on 8 cells at 40 cells across, seconds per run
+NARROW_SILO = {"width": 46.875, "height": 60.9375, "fill_height": 50.0}
+
+
 @dataclass
 class SiloBoxResult:
     time: NDArray[np.float64]

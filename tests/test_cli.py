@@ -3,6 +3,7 @@
 import pytest
 
 from pysilo.cli import main
+from pysilo.validation import NARROW_SILO
 
 
 @pytest.mark.parametrize(
@@ -49,7 +50,7 @@ def test_the_cli_and_the_python_api_give_the_same_run(tmp_path, capsys, foam_env
     import pysilo
 
     settings = {
-        "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+        "silo": dict(NARROW_SILO),
         "insert": {"shape": "none"},
         "mesh": {"cells_across": 40, "orifice_refinement": 0},
         "run": {"end_time": 15.0, "stop_tolerance": 0.0},

@@ -4,6 +4,7 @@ import pytest
 
 from pysilo import config
 from pysilo.config import ConfigError
+from pysilo.validation import NARROW_SILO
 
 
 def test_defaults_are_the_reference_case():
@@ -84,7 +85,7 @@ def test_a_spin_up_runs_at_the_base_models_step(tmp_path, foam_env):
     from pysilo import case
 
     settings = {
-        "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+        "silo": dict(NARROW_SILO),
         "insert": {"shape": "none"},
         "mesh": {"cells_across": 40, "orifice_refinement": 0},
         "run": {"model": "nonlocal", "spin_up": 5.0, "end_time": 10.0},

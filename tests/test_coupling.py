@@ -13,12 +13,13 @@ import pytest
 from pysilo import post, validation
 from pysilo.config import SILO_NUMERICS
 from pysilo.rheology import MuIParameters
+from pysilo.validation import NARROW_SILO
 
 # about 4 minutes in all: the slow suite's (./Alltest -m slow)
 pytestmark = pytest.mark.slow
 
 # 46.875 d wide: the reference orifice on 8 cells at 40 across, seconds per run
-NARROW = dict(width=46.875, height=60.9375, fill_height=50.0, cells_across=40)
+NARROW = dict(NARROW_SILO, cells_across=40)
 PARAMS = MuIParameters()
 
 

@@ -10,8 +10,9 @@ import pytest
 from pysilo import config, validation
 from pysilo.fields import latest_time, read_field
 from pysilo.rheology import MuIParameters
+from pysilo.validation import NARROW_SILO
 
-NARROW_SILO = dict(width=46.875, height=60.9375, fill_height=50.0, cells_across=40)
+NARROW_BOX = dict(NARROW_SILO, cells_across=40)
 
 
 @pytest.mark.parametrize(
@@ -28,7 +29,7 @@ def test_phi_grad_zero_reproduces_the_base_model(tmp_path, foam_env):
     fields = {}
     for model, params in (("base", MuIParameters()), ("dilatancy", MuIParameters(phi_grad=0.0))):
         result = validation.silo_box(
-            tmp_path / model, **NARROW_SILO, end_time=0.02, write_interval=0.0199,
+            tmp_path / model, **NARROW_BOX, end_time=0.02, write_interval=0.0199,
             params=params, model=model,
         )
         last = latest_time(result.case)
@@ -42,7 +43,7 @@ def test_phi_grad_zero_reproduces_the_base_model(tmp_path, foam_env):
 
 def test_grain_mass_lost_is_what_left_through_the_orifice(tmp_path, foam_env):
     # the narrow silo from rest to t = 30, a third of its grains out
-    result = validation.silo_box(tmp_path / "case", **NARROW_SILO, end_time=30.0, model="dilatancy")
+    result = validation.silo_box(tmp_path / "case", **NARROW_BOX, end_time=30.0, model="dilatancy")
     assert result.finite
     lost = result.grain_mass[0] - result.grain_mass[-1]
     # the outflow table is one value per step: the grain mass flux of that step
@@ -65,7 +66,7 @@ def test_coarse_silo_discharges_after_a_base_spin_up(tmp_path, foam_env, model):
     from pysilo import case, post, run
 
     settings = {
-        "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+        "silo": dict(NARROW_SILO),
         "insert": {"shape": "none"},
         # uniform, as validation.silo_box: the default orifice boxes would
         # cover most of this narrow silo's width

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 from pysilo import case, config, post, run
+from pysilo.validation import NARROW_SILO
 
 SMALL = {
-    "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+    "silo": dict(NARROW_SILO),
     "mesh": {"cells_across": 40},
     "run": {"end_time": 30.0},
 }
@@ -67,7 +68,7 @@ def test_interrupted_run_resumes(tmp_path, foam_env):
 
 def test_half_domain_gives_the_full_domains_flow_rate(tmp_path, foam_env):
     narrow = {
-        "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+        "silo": dict(NARROW_SILO),
         "insert": {"shape": "none"},
         "mesh": UNIFORM,
         "run": {"end_time": 40.0},

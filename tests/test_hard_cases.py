@@ -9,11 +9,12 @@ import pytest
 from pysilo import case, config, run
 from pysilo.fields import function_object_table, latest_time, read_field
 from pysilo.numerics import DILATANT_MODELS
+from pysilo.validation import NARROW_SILO
 
 # uniform, as docs/hard-cases.md measured them: the default orifice boxes
 # would cover most of this narrow silo's width
 NARROW = {
-    "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+    "silo": dict(NARROW_SILO),
     "insert": {"shape": "none"},
     "mesh": {"cells_across": 40, "orifice_refinement": 0},
     "run": {"end_time": 20.0},
@@ -32,7 +33,7 @@ HARD_CASES = {
     "A = 2": {"run": {"model": "nonlocal"}, "rheology": {"A": 2.0}},
     "phi_grad = 1": {"run": {"model": "dilatancy"}, "rheology": {"phi_grad": 1.0}},
     "maxCo = 1": {"numerics": {"max_co": 1.0, "max_alpha_co": 1.0}},
-    "filled to 10 d": {"silo": {"width": 46.875, "height": 60.9375, "fill_height": 10.0}},
+    "filled to 10 d": {"silo": {**NARROW_SILO, "fill_height": 10.0}},
 }
 
 

@@ -9,9 +9,10 @@ import pytest
 from pysilo import fluidity, validation
 from pysilo.fields import latest_time, read_field
 from pysilo.rheology import MuIParameters
+from pysilo.validation import NARROW_SILO
 
 PARAMS = MuIParameters()
-NARROW_SILO = dict(width=46.875, height=60.9375, fill_height=50.0, cells_across=40)
+NARROW_BOX = dict(NARROW_SILO, cells_across=40)
 
 
 def test_reference_formulas():
@@ -69,7 +70,7 @@ def test_A_zero_reproduces_the_base_model(tmp_path, foam_env):
     for model, params in (("base", PARAMS), ("nonlocal", MuIParameters(A=0.0))):
         result = validation.silo_box(
             tmp_path / model,
-            **NARROW_SILO,
+            **NARROW_BOX,
             end_time=0.02,
             write_interval=0.0199,
             params=params,
@@ -87,7 +88,7 @@ def test_A_zero_reproduces_the_base_model(tmp_path, foam_env):
 def test_coarse_silo_runs_with_the_nonlocal_model(tmp_path, foam_env):
     runs = {}
     for model in ("base", "nonlocal"):
-        runs[model] = validation.silo_box(tmp_path / model, **NARROW_SILO, end_time=30.0, model=model)
+        runs[model] = validation.silo_box(tmp_path / model, **NARROW_BOX, end_time=30.0, model=model)
     nonlocal_run = runs["nonlocal"]
     assert nonlocal_run.finite
     assert -1e-6 <= nonlocal_run.alpha_min and nonlocal_run.alpha_max <= 1 + 1e-5
@@ -105,7 +106,7 @@ def test_nonlocal_after_a_base_spin_up_keeps_flowing(tmp_path, foam_env):
     from pysilo import case, config, post, run
 
     settings = {
-        "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+        "silo": dict(NARROW_SILO),
         "insert": {"shape": "none"},
         # uniform: the nonlocal step is Courant-limited, and the orifice
         # levels' cells would make it four times smaller
@@ -149,12 +150,12 @@ def test_the_stress_form_yields_from_rest_where_the_rate_form_creeps(tmp_path, f
     drained = {}
     for form in ("rate", "stress"):
         result = validation.silo_box(
-            tmp_path / form, **NARROW_SILO, end_time=5.0, model="nonlocal",
+            tmp_path / form, **NARROW_BOX, end_time=5.0, model="nonlocal",
             params=MuIParameters(local_fluidity=form),
         )
         assert result.finite
         drained[form] = result.grain_mass[0] - result.grain_mass[-1]
-    base = validation.silo_box(tmp_path / "base", **NARROW_SILO, end_time=5.0)
+    base = validation.silo_box(tmp_path / "base", **NARROW_BOX, end_time=5.0)
     drained["base"] = base.grain_mass[0] - base.grain_mass[-1]
     print("narrow silo from rest, drained by t = 5:", drained)
     assert drained["rate"] < 0.05 * drained["base"]

@@ -5,6 +5,7 @@ import pytest
 
 from pysilo import case, config, post, run
 from pysilo.run import DivergenceLimits, _diagnose
+from pysilo.validation import NARROW_SILO
 
 LIMITS = DivergenceLimits(max_courant=20.0, min_delta_t=1e-7)
 
@@ -36,7 +37,7 @@ def test_healthy_lines_pass(line):
 
 
 SMALL = {
-    "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+    "silo": dict(NARROW_SILO),
     "insert": {"shape": "square", "top": 35.0},
     "mesh": {"cells_across": 40},
     "run": {"end_time": 12.0},
@@ -99,7 +100,7 @@ def test_two_ranks_match_serial(tmp_path, foam_env):
 @pytest.mark.slow
 def test_run_stops_once_q_has_converged(tmp_path, foam_env):
     narrow = {
-        "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+        "silo": dict(NARROW_SILO),
         "insert": {"shape": "none"},
         "mesh": {"cells_across": 40},
         "run": {"end_time": 70.0},

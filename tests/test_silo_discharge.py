@@ -3,12 +3,13 @@
 import numpy as np
 
 from pysilo import validation
+from pysilo.validation import NARROW_SILO
 
 
 def test_silo_drains_with_bounded_fields(case_dir):
     # a narrow silo with the reference orifice on 8 cells (dx = 150/128)
     result = validation.silo_box(
-        case_dir, width=46.875, height=60.9375, fill_height=50.0, cells_across=40, end_time=30.0
+        case_dir, **NARROW_SILO, cells_across=40, end_time=30.0
     )
     assert result.finite
     assert -1e-6 <= result.alpha_min and result.alpha_max <= 1 + 1e-5

@@ -13,9 +13,10 @@ import yaml
 
 from pysilo import study as study_module
 from pysilo.config import ConfigError
+from pysilo.validation import NARROW_SILO
 
 SMALL = {
-    "silo": {"width": 46.875, "height": 60.9375, "fill_height": 50.0},
+    "silo": dict(NARROW_SILO),
     "insert": {"top": 35.0},
     "mesh": {"cells_across": 40},
     "run": {"end_time": 20.0},
