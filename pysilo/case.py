@@ -76,16 +76,7 @@ def write_case(
     if config.spin_up_time > 0:
         # the spin-up's case is the base model's, to spin_up; the extension's
         # dictionaries wait in EXTENSION_DIR for switch_to_extension
-        # and, being the base model's, it takes the base model's step limits
-        base = dataclasses.replace(
-            config, model="base", spin_up=0.0, end_time=config.spin_up,
-            numerics=dataclasses.replace(
-                config.numerics,
-                max_co=config_module.SILO_NUMERICS.max_co,
-                max_delta_t=config_module.SILO_NUMERICS.max_delta_t,
-            ),
-        )
-        values = case_values(base, solver)
+        values = case_values(spin_up_config(config), solver)
         # the spin-up must write its last time, from which the extension goes on
         values["write_interval"] = _dividing(config.spin_up, values["write_interval"])
     else:
@@ -106,6 +97,19 @@ def write_case(
     (case / "case.foam").touch()
     prepare(case)
     return case
+
+
+def spin_up_config(config: RunConfig) -> RunConfig:
+    """The configuration of `config`'s spin-up: the base model to run.spin_up,
+    with the base model's step limits (an extension's own may be smaller)."""
+    return dataclasses.replace(
+        config, model="base", spin_up=0.0, end_time=config.spin_up,
+        numerics=dataclasses.replace(
+            config.numerics,
+            max_co=config_module.SILO_NUMERICS.max_co,
+            max_delta_t=config_module.SILO_NUMERICS.max_delta_t,
+        ),
+    )
 
 
 def _dividing(span: float, interval: object) -> float:

@@ -4,7 +4,6 @@ import pytest
 
 from pysilo import config
 from pysilo.config import ConfigError
-from pysilo.validation import NARROW_SILO
 
 
 def test_defaults_are_the_reference_case():
@@ -81,17 +80,11 @@ def test_nonlocal_models_default_to_a_courant_limited_step():
     assert own.max_co == 0.2
 
 
-def test_a_spin_up_runs_at_the_base_models_step(tmp_path, foam_env):
+def test_a_spin_up_runs_at_the_base_models_step():
     from pysilo import case
 
-    settings = {
-        "silo": dict(NARROW_SILO),
-        "insert": {"shape": "none"},
-        "mesh": {"cells_across": 40, "orifice_refinement": 0},
-        "run": {"model": "nonlocal", "spin_up": 5.0, "end_time": 10.0},
-    }
-    folder = case.write_case(config.from_mapping(settings), tmp_path / "spun")
-    spin_up = (folder / "system" / "controlDict").read_text()
-    extension = (folder / case.EXTENSION_DIR / "system" / "controlDict").read_text()
-    assert "maxCo           0.5;" in spin_up and "maxDeltaT       0.02;" in spin_up
-    assert "maxCo           0.04;" in extension and "maxDeltaT       0.01;" in extension
+    extension = config.from_mapping({"run": {"model": "nonlocal", "spin_up": 15.0}})
+    spin_up = case.spin_up_config(extension)
+    assert (spin_up.model, spin_up.end_time, spin_up.spin_up) == ("base", 15.0, 0.0)
+    assert (spin_up.numerics.max_co, spin_up.numerics.max_delta_t) == (0.5, 0.02)
+    assert (extension.numerics.max_co, extension.numerics.max_delta_t) == (0.04, 0.01)
