@@ -83,6 +83,7 @@ def test_a_silent_solver_is_stopped_as_hung(tmp_path, foam_env):
         run.run_case(folder, progress=False, solver=str(silent), limits=limits)
 
 
+@pytest.mark.slow
 def test_two_ranks_match_serial(tmp_path, foam_env):
     serial = case.write_case(config.from_mapping(SMALL), tmp_path / "serial")
     parallel = case.write_case(config.from_mapping(SMALL), tmp_path / "parallel")

@@ -58,6 +58,7 @@ def test_tiny_sweep_records_its_failure_and_carries_on(tmp_path, foam_env):
     assert "failed" in text and "wall_time" in text
 
 
+@pytest.mark.slow
 def test_killed_sweep_resumes_without_lost_or_duplicated_rows(tmp_path, foam_env):
     path = write_study(tmp_path)
     directory = tmp_path / "killed"
