@@ -10,7 +10,7 @@ from . import config as config_module
 from . import foam
 from .config import RunConfig
 from .mesh import MeshQuality, check, mesh_values, write_insert_surface
-from .numerics import transport_values
+from .numerics import Output, silo_numerics, transport_values
 from .templating import render_case
 
 CONFIG_NAME = "pysilo.yaml"
@@ -35,6 +35,7 @@ def case_values(config: RunConfig, solver: str = "granularInterFoam") -> dict[st
     return {
         **transport_values(params, config.eta_air, model=config.model),
         **config.numerics.values(),
+        **Output(functions='#include "siloFunctions"').values(),
         **mesh,
         "solver": solver,
         "libs": [] if solver == "granularInterFoam" else [str(foam.environment().viscosity_library)],
@@ -45,7 +46,6 @@ def case_values(config: RunConfig, solver: str = "granularInterFoam") -> dict[st
         "fill_p_rgh": (params.rho_air - params.rho_bulk) * (top - fill),
         "end_time": config.end_time,
         "write_interval": max(config.end_time / 20, 1.0),
-        "functions": '#include "siloFunctions"',
     }
 
 
@@ -106,8 +106,8 @@ def spin_up_config(config: RunConfig) -> RunConfig:
         config, model="base", spin_up=0.0, end_time=config.spin_up,
         numerics=dataclasses.replace(
             config.numerics,
-            max_co=config_module.SILO_NUMERICS.max_co,
-            max_delta_t=config_module.SILO_NUMERICS.max_delta_t,
+            max_co=silo_numerics("base").max_co,
+            max_delta_t=silo_numerics("base").max_delta_t,
         ),
     )
 

@@ -23,30 +23,8 @@ import yaml
 
 from .geometry import GeometryError, Insert, Scene, Silo
 from .mesh import MeshSettings, mesh_values
-from .numerics import ETA_AIR, MODELS, NONLOCAL_MODELS, Numerics
+from .numerics import ETA_AIR, MODELS, SILO_NUMERICS, Numerics, silo_numerics
 from .rheology import MuIParameters
-
-#: The default numerics of silo runs, from benchmarks/timestep_study.py
-#: (docs/coupling.md): the momentum predictor off (its implicit mu(I) stress
-#: jams the discharge at this step) and SIMPLEC, whose Q at max dt 0.02
-#: equals PISO's at 0.00125 in the reference silo.
-SILO_NUMERICS = Numerics(
-    momentum_predictor=False, max_co=0.5, max_alpha_co=0.5, max_delta_t=0.02, consistent=True
-)
-
-
-
-
-#: The default step of the models with the nonlocal fluidity, where the file
-#: sets none: a Courant number of 0.04, and dt at most 0.01. Their Q moves
-#: with the step far more than the base model's, and the threshold goes with
-#: the orifice's cells: on the default mesh, against max dt 0.00125, Q is
-#: 18% low at max dt 0.01 (Courant number 0.14), 13% at 0.005 (0.07) and
-#: 0.5% at 0.0025 (0.04); on 128 uniform, 0.8% at 0.01 (about 0.03) and 16%
-#: at 0.02 (docs/nonlocal.md)
-NONLOCAL_MAX_CO = 0.04
-NONLOCAL_MAX_DELTA_T = 0.01
-
 
 #: the nonlocal model's forms of the local fluidity (rheology.local_fluidity)
 LOCAL_FLUIDITIES = ("rate", "stress")
@@ -61,7 +39,8 @@ class RunConfig:
     scene: Scene = field(default_factory=Scene)
     mesh: MeshSettings = field(default_factory=MeshSettings)
     rheology: MuIParameters = field(default_factory=MuIParameters)
-    numerics: Numerics = SILO_NUMERICS
+    numerics: Numerics | None = None
+    """None: the model's defaults (numerics.silo_numerics)."""
     end_time: float = 80.0
     eta_air: float = ETA_AIR
     model: str = "base"
@@ -74,6 +53,10 @@ class RunConfig:
     (0: the extension from rest; nothing for the base model itself). From rest
     the capped nonlocal model creeps; from a flowing state it flows
     (docs/nonlocal.md)."""
+
+    def __post_init__(self) -> None:
+        if self.numerics is None:
+            object.__setattr__(self, "numerics", silo_numerics(self.model))
 
     @property
     def spin_up_time(self) -> float:
@@ -178,7 +161,9 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
         ),
         mesh=_build("mesh", MeshSettings, data.get("mesh", {})),
         rheology=_build("rheology", MuIParameters, data.get("rheology", {})),
-        numerics=_build("numerics", Numerics, {**_default_numerics(run.get("model")), **data.get("numerics", {})}),
+        numerics=_build(
+            "numerics", Numerics, {**_default_numerics(run.get("model", RunConfig.model)), **data.get("numerics", {})}
+        ),
         end_time=run.get("end_time", RunConfig.end_time),
         eta_air=run.get("eta_air", RunConfig.eta_air),
         model=run.get("model", RunConfig.model),
@@ -189,11 +174,8 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
 
 
 def _default_numerics(model: Any) -> dict[str, Any]:
-    defaults = dataclasses.asdict(SILO_NUMERICS)
-    if model in NONLOCAL_MODELS:
-        defaults["max_delta_t"] = NONLOCAL_MAX_DELTA_T
-        defaults["max_co"] = NONLOCAL_MAX_CO
-    return defaults
+    # an unknown model is refused by validate(), with its name
+    return dataclasses.asdict(silo_numerics(model) if isinstance(model, str) else SILO_NUMERICS)
 
 
 def load(path: Path) -> RunConfig:

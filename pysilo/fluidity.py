@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import solve_bvp
 
-from .rheology import MuIParameters
+from .rheology import MuIParameters, bagnold_velocity, friction, inertial_number
 
 #: The solver's default xi where p+ -> 0 (muINonlocalCoeffs xi_min)
 XI_MIN = 1e-3
@@ -29,17 +29,15 @@ def inverse_xi_squared(
     gamma_dot: ArrayLike, p: ArrayLike, params: MuIParameters, xi_min: float = XI_MIN
 ) -> NDArray[np.float64]:
     """k = 1/xi^2 = dmu I/(I_0 A^2 d^2), capped at 1/xi_min^2 (|gd| bounded below)."""
-    shear = params.dmu * np.maximum(np.asarray(gamma_dot, float), params.gamma_dot_min) * params.d
-    root = params.I_0 * (params.A * params.d) ** 2 * np.sqrt(np.maximum(p, 0.0) / params.rho_s)
-    return shear / np.maximum(root, shear * xi_min**2)
+    gd = np.maximum(np.asarray(gamma_dot, float), params.gamma_dot_min)
+    k = params.dmu * inertial_number(gd, p, params) / (params.I_0 * (params.A * params.d) ** 2)
+    return np.minimum(k, 1.0 / xi_min**2)
 
 
 def local_fluidity(gamma_dot: ArrayLike, p: ArrayLike, params: MuIParameters) -> NDArray[np.float64]:
     """g_l = |gd|/mu(I), |gd| bounded below as the solver bounds it."""
     gd = np.maximum(np.asarray(gamma_dot, float), params.gamma_dot_min)
-    shear = gd * params.d
-    mu = params.mu_s + params.dmu * shear / (params.I_0 * np.sqrt(np.maximum(p, 0.0) / params.rho_s) + shear)
-    return gd / mu
+    return gd / friction(inertial_number(gd, p, params), params)
 
 
 @dataclass(frozen=True)
@@ -123,8 +121,7 @@ def incline_velocity(
     s = np.linspace(0.0, depth, nodes)
     _, p = stresses(s)
     tau, _ = stresses(s)
-    from .rheology import bagnold_velocity  # the local profile's shear rate as a start
-
+    # the local profile's shear rate as a start
     u_local = bagnold_velocity(s, tan_theta, depth, params, surface_pressure)
     guess_g = np.gradient(u_local, s) * p / np.maximum(tau, 1e-12)
     guess_g[0] = 0.0

@@ -1,9 +1,10 @@
 """Numerical and material settings shared by every case: PIMPLE and time
-step, and the values of constant/transportProperties."""
+step, output, and the values of constant/transportProperties. This module is
+the one home of their defaults; the templates have none of their own."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from .rheology import MuIParameters
 
@@ -57,11 +58,56 @@ class Numerics:
         }
 
 
+#: The default numerics of silo runs, from benchmarks/timestep_study.py
+#: (docs/coupling.md): the momentum predictor off (its implicit mu(I) stress
+#: jams the discharge at this step) and SIMPLEC, whose Q at max dt 0.02
+#: equals PISO's at 0.00125 in the reference silo.
+SILO_NUMERICS = Numerics(
+    momentum_predictor=False, max_co=0.5, max_alpha_co=0.5, max_delta_t=0.02, consistent=True
+)
+
+#: The default step of the models with the nonlocal fluidity: a Courant
+#: number of 0.04, and dt at most 0.01. Their Q moves with the step far more
+#: than the base model's, and the threshold goes with the orifice's cells: on
+#: the default mesh, against max dt 0.00125, Q is 18% low at max dt 0.01
+#: (Courant number 0.14), 13% at 0.005 (0.07) and 0.5% at 0.0025 (0.04); on
+#: 128 uniform, 0.8% at 0.01 (about 0.03) and 16% at 0.02 (docs/nonlocal.md)
+NONLOCAL_MAX_CO = 0.04
+NONLOCAL_MAX_DELTA_T = 0.01
+
+
+@dataclass(frozen=True)
+class Output:
+    """What a case writes: controlDict's write settings and function objects."""
+
+    write_control: str = "adjustable"
+    write_format: str = "binary"
+    write_precision: int = 12
+    #: controlDict's functions entries (the silo's: '#include "siloFunctions"')
+    functions: str = ""
+
+    def values(self) -> dict[str, object]:
+        return {
+            "write_control": self.write_control,
+            "write_format": self.write_format,
+            "write_precision": self.write_precision,
+            "functions": self.functions,
+        }
+
+
 #: The rheology models (docs/model.md) and what each switches on.
 MODELS = ("base", "dilatancy", "nonlocal", "both")
 #: the models with the pseudo-dilatancy, and those with the nonlocal fluidity
 DILATANT_MODELS = ("dilatancy", "both")
 NONLOCAL_MODELS = ("nonlocal", "both")
+
+
+def silo_numerics(model: str = "base") -> Numerics:
+    """The default numerics of a silo run with `model`: SILO_NUMERICS, with
+    the nonlocal models' smaller step."""
+    if model in NONLOCAL_MODELS:
+        return replace(SILO_NUMERICS, max_co=NONLOCAL_MAX_CO, max_delta_t=NONLOCAL_MAX_DELTA_T)
+    return SILO_NUMERICS
 
 
 def transport_values(

@@ -30,6 +30,7 @@ from . import config as config_module
 from . import pipeline, run
 from .config import MODELS
 from .mesh_error import known_dt_error, known_error
+from .numerics import SILO_NUMERICS
 
 SHAPES = ["none", "diamond", "square", "circle", "triangle_up", "triangle_down"]
 #: The base-model time before an extension takes over: from rest the capped
@@ -275,7 +276,7 @@ def _dt_error(config: dict[str, Any], model: str) -> float | None:
     coupling, each model's own (the time-step study's `granular` variant for
     base, the model's name for the others) on its mesh."""
     numerics, mesh = config["numerics"], config["mesh"]
-    default = config_module.SILO_NUMERICS
+    default = SILO_NUMERICS
     coupling = ("momentum_predictor", "consistent", "consistent_max_ratio", "max_viscous_number")
     # a results.json without a key predates it (a PISO run before SIMPLEC
     # became the default): not measured

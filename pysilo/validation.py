@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from . import fluidity, foam, rheology
 from .case import prepare, write_case
-from .config import SILO_NUMERICS, RunConfig
+from .config import RunConfig
 from .fields import (
     cell_centres,
     function_object_table,
@@ -28,7 +28,7 @@ from .fields import (
 )
 from .geometry import Insert, Scene, Silo
 from .mesh import MeshSettings
-from .numerics import DILATANT_MODELS, ETA_AIR, Numerics, transport_values
+from .numerics import DILATANT_MODELS, ETA_AIR, SILO_NUMERICS, Numerics, Output, transport_values
 from .rheology import MuIParameters
 from .templating import render_case
 
@@ -90,6 +90,7 @@ def incline(
     values = {
         **transport_values(params, eta_air, model=model),
         **numerics.values(),
+        **Output().values(),
         "solver": solver,
         "libs": [],
         "length": length,
@@ -209,6 +210,7 @@ def _sheared_layer(
     values = {
         **transport,
         **Numerics(adjust_time_step=False, delta_t=0.01).values(),
+        **Output(write_control="timeStep").values(),
         "solver": solver,
         "libs": list(libs),
         "height": height,
@@ -219,7 +221,6 @@ def _sheared_layer(
         "p_ref_value": pressure,
         "end_time": 0.01 * steps,
         "write_interval": steps,
-        "write_control": "timeStep",
         **(extra or {}),
     }
     render_case(["common", "shear"], case, values)
@@ -311,6 +312,7 @@ def collapsing_column(
     values = {
         **transport_values(params, granular_model="Newtonian", nu_granular=nu_granular),
         **Numerics(adjust_time_step=False, delta_t=0.02, momentum_predictor=True).values(),
+        **Output(write_control="timeStep", write_format="ascii", write_precision=17).values(),
         "solver": solver,
         "libs": [],
         "width": 20.0,
@@ -323,9 +325,6 @@ def collapsing_column(
         "h_ref": 20.0,
         "end_time": 0.02 * steps,
         "write_interval": steps,
-        "write_control": "timeStep",
-        "write_format": "ascii",
-        "write_precision": 17,
     }
     render_case(["common", "column"], case, values)
     prepare(case)

@@ -78,6 +78,9 @@ def test_nonlocal_models_default_to_a_courant_limited_step():
         assert (numerics.max_co, numerics.max_delta_t) == (0.04, 0.01)
     own = config.from_mapping({"run": {"model": "nonlocal"}, "numerics": {"max_co": 0.2}}).numerics
     assert own.max_co == 0.2
+    # the typed object built in Python takes the same defaults as a file
+    assert config.RunConfig(model="nonlocal").numerics == config.from_mapping({"run": {"model": "nonlocal"}}).numerics
+    assert config.RunConfig().numerics.max_delta_t == 0.02
 
 
 def test_a_spin_up_runs_at_the_base_models_step():

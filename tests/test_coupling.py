@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from pysilo import post, validation
-from pysilo.config import SILO_NUMERICS
+from pysilo.numerics import SILO_NUMERICS
 from pysilo.rheology import MuIParameters
 from pysilo.validation import NARROW_SILO
 

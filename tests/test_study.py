@@ -234,8 +234,8 @@ def test_only_the_default_coupling_gets_the_measured_time_step_error():
     import dataclasses
 
     from pysilo import study
-    from pysilo.config import SILO_NUMERICS
     from pysilo.mesh_error import known_dt_error
+    from pysilo.numerics import SILO_NUMERICS
 
     measured = known_dt_error(128, SILO_NUMERICS.max_delta_t)
     assert measured is not None and abs(measured) < 0.01  # docs/timestep-study.csv: -0.03%

@@ -68,9 +68,8 @@ void Foam::granular::pseudoDilatancy::read(const dictionary& dict)
     const dictionary& phaseDict = mixture_.subDict(mixture_.phase1Name());
     const word model(phaseDict.get<word>("transportModel"));
     const dictionary& coeffs = phaseDict.optionalSubDict(model + "Coeffs");
-    const muILaw law(coeffs);
-    d_ = law.d();
-    rhoS_ = law.rhos();
+    law_.reset(new muILaw(coeffs));
+    rhoS_ = law_->rhos();
 
     // Base model recovered: the constant phase density is phi_max's
     const scalar rho1 = mixture_.rho1().value();
@@ -174,7 +173,6 @@ Foam::granular::pseudoDilatancy::pseudoDilatancy
     phiGrad_(0),
     dilatationBound_(0.2),
     relaxationStrain_(0.1),
-    d_("d", dimLength, 1),
     rhoS_("rho_s", dimDensity, 1),
     pName_("p")
 {
@@ -203,17 +201,12 @@ void Foam::granular::pseudoDilatancy::correct()
     const fvMesh& mesh = U_.mesh();
     const volScalarField& p = mesh.lookupObject<volScalarField>(pName_);
 
-    // A velocity scale far below any flow's, so that I is finite at p+ = 0
-    const dimensionedScalar pressureVelocityMin("uMin", dimVelocity, 1e-12);
-    const volScalarField gammaDot(sqrt(2.0)*mag(dev(symm(fvc::grad(U_)))));
+    // The viscosity's own shear rate and I, so that the packing and the
+    // friction follow one inertial number
+    const volScalarField gammaDot(mixture_.nuModel1().strainRate());
     const volScalarField I
     (
-        gammaDot*d_
-       /max
-        (
-            sqrt(max(p, dimensionedScalar(dimPressure, Zero))/rhoS_),
-            pressureVelocityMin
-        )
+        law_->I(gammaDot, max(p, dimensionedScalar(dimPressure, Zero)))
     );
 
     // The packing, and bulk density, that the local I calls for

@@ -75,8 +75,10 @@ Description
         relaxation_strain 0.1;   // optional
     }
     \endverbatim
-    d and rho_s are the granular phase's own (its <transportModel>Coeffs),
-    whose "rho" must be phi_max rho_s + (1 - phi_max) rho_air. When off,
+    d, rho_s, the shear rate and I are the granular phase's own (its
+    <transportModel>Coeffs and its viscosity model's strainRate()), so the
+    packing and the viscosity see one inertial number;
+    its "rho" must be phi_max rho_s + (1 - phi_max) rho_air. When off,
     nothing is allocated and the solver runs interFoam's own code.
 
     Fields: "packing" (phi), "rho.<phase>" (rho_1, read on restart) and
@@ -95,6 +97,7 @@ SourceFiles
 #include "surfaceFields.H"
 #include "immiscibleIncompressibleTwoPhaseMixture.H"
 #include "fvMatrices.H"
+#include "muILaw.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -121,7 +124,8 @@ class pseudoDilatancy
         scalar phiGrad_;
         scalar dilatationBound_;
         scalar relaxationStrain_;
-        dimensionedScalar d_;
+        //- The granular phase's friction law: its d, rho_s and I
+        autoPtr<muILaw> law_;
         dimensionedScalar rhoS_;
         word pName_;
 

@@ -68,7 +68,9 @@ Foam::tmp<Foam::volScalarField> Foam::granular::muILaw::I
     const volScalarField& pPlus
 ) const
 {
-    return gammaDot*d_/sqrt(pPlus/rhos_);
+    // A velocity scale far below any flow's keeps I finite where p+ = 0
+    const dimensionedScalar pressureVelocityMin("uMin", dimVelocity, 1e-12);
+    return gammaDot*d_/max(sqrt(pPlus/rhos_), pressureVelocityMin);
 }
 
 

@@ -100,7 +100,7 @@ public:
         const dimensionedScalar& d() const { return d_; }
         const dimensionedScalar& rhos() const { return rhos_; }
 
-        //- Inertial number from the shear rate |gd| and p+ (p+ > 0)
+        //- Inertial number from the shear rate |gd| and p+ (finite at p+ = 0)
         tmp<volScalarField> I
         (
             const volScalarField& gammaDot,
