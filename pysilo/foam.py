@@ -16,6 +16,20 @@ from pathlib import Path
 
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
 
+#: Where ./Allsetup also records its build, for a pysilo installed elsewhere
+#: (a non-editable `pip install`), which has no source tree beside it
+USER_ENVIRONMENT = Path(os.environ.get("XDG_DATA_HOME", Path.home() / ".local" / "share")) / "pysilo" / "foam-env.json"
+
+#: The package's data folders, and where they live in the source tree
+_SOURCE_DATA = {"templates": "templates", "reference": "docs"}
+
+
+def data_dir(name: str) -> Path:
+    """A data folder of pysilo ("templates", or "reference" for the measured
+    error tables): the installed package's copy, else the source tree's."""
+    packaged = Path(__file__).resolve().parent / name
+    return packaged if packaged.is_dir() else PROJECT_ROOT / _SOURCE_DATA[name]
+
 
 class FoamError(RuntimeError):
     """An OpenFOAM command failed; the message names the case and the log."""
@@ -53,12 +67,19 @@ class FoamEnvironment:
 
 @lru_cache(maxsize=1)
 def environment(build_dir: Path | None = None) -> FoamEnvironment:
-    """The OpenFOAM environment set up by `./Allsetup`."""
-    build = Path(build_dir or os.environ.get("PYSILO_BUILD_DIR", PROJECT_ROOT / ".build"))
-    config = build / "foam-env.json"
-    if not config.is_file():
+    """The OpenFOAM environment set up by `./Allsetup`: that of `build_dir`,
+    else of $PYSILO_BUILD_DIR, else the source tree's .build, else the one
+    Allsetup recorded for the user (USER_ENVIRONMENT)."""
+    explicit = build_dir or os.environ.get("PYSILO_BUILD_DIR")
+    if explicit:
+        candidates = [Path(explicit) / "foam-env.json"]
+    else:
+        candidates = [PROJECT_ROOT / ".build" / "foam-env.json", USER_ENVIRONMENT]
+    config = next((c for c in candidates if c.is_file()), None)
+    if config is None:
         raise FoamError(
-            f"{config} not found: run ./Allsetup first (it builds granularInterFoam)"
+            f"no OpenFOAM build found (looked for {', '.join(map(str, candidates))}): "
+            "run ./Allsetup in the pysilo source tree first (it builds granularInterFoam)"
         )
     data = json.loads(config.read_text())
     env = FoamEnvironment(

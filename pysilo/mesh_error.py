@@ -10,10 +10,10 @@ import csv
 from functools import lru_cache
 from pathlib import Path
 
-from .foam import PROJECT_ROOT
+from .foam import data_dir
 
-LADDER = PROJECT_ROOT / "docs" / "speed-vs-error.csv"
-TIMESTEP_STUDY = PROJECT_ROOT / "docs" / "timestep-study.csv"
+LADDER = data_dir("reference") / "speed-vs-error.csv"
+TIMESTEP_STUDY = data_dir("reference") / "timestep-study.csv"
 
 #: The time-step study's variant that runs pysilo's default numerics with
 #: the base model; the other models' variants are named after the model

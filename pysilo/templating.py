@@ -16,9 +16,9 @@ from typing import Any
 
 import jinja2
 
-from .foam import PROJECT_ROOT
+from .foam import data_dir
 
-TEMPLATES_DIR = PROJECT_ROOT / "templates"
+TEMPLATES_DIR = data_dir("templates")
 
 
 def render_case(
