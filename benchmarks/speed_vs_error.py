@@ -42,8 +42,12 @@ def one_level(job: tuple[str, str, int, int, bool, float, float, str, bool]) -> 
     refined = f"-orifice{orifice_levels}" if orifice_levels else ""
     folder = Path(root) / f"{shape}-{model}-{cells}{refined}{'-half' if half else ''}"
     row = {
-        "shape": shape, "model": model, "cells_across": cells, "orifice_refinement": orifice_levels,
-        "half": half, "end_time": end_time,
+        "shape": shape,
+        "model": model,
+        "cells_across": cells,
+        "orifice_refinement": orifice_levels,
+        "half": half,
+        "end_time": end_time,
     }
     results_file = folder / "results.json"
     if not results_file.is_file() and no_run:
@@ -93,12 +97,18 @@ def main() -> int:
     parser.add_argument("--models", nargs="+", default=["base"])
     parser.add_argument("--levels", nargs="+", type=int, default=[128, 192, 256, 384])
     parser.add_argument(
-        "--orifice-levels", nargs="*", type=int, default=[],
+        "--orifice-levels",
+        nargs="*",
+        type=int,
+        default=[],
         help="also run the coarsest level (or --refined-levels) with these levels of orifice refinement "
         "(against the same reference)",
     )
     parser.add_argument(
-        "--refined-levels", nargs="*", type=int, default=None,
+        "--refined-levels",
+        nargs="*",
+        type=int,
+        default=None,
         help="the cells-across levels that get --orifice-levels (default: the coarsest)",
     )
     parser.add_argument("--spin-up", type=float, default=15.0, help="run.spin_up of the extensions")
@@ -108,7 +118,8 @@ def main() -> int:
     parser.add_argument("--root", type=Path, default=Path("runs/speed-vs-error"))
     parser.add_argument("--docs", type=Path, default=Path("docs"))
     parser.add_argument(
-        "--no-run", action="store_true",
+        "--no-run",
+        action="store_true",
         help="only tabulate the levels already finished (to table several invocations' runs together)",
     )
     args = parser.parse_args()
@@ -116,7 +127,8 @@ def main() -> int:
     refined_levels = args.refined_levels if args.refined_levels is not None else [min(args.levels)]
     jobs = [
         (s, m, n, k, args.half, args.end_time, args.spin_up, str(args.root), args.no_run)
-        for s in args.shapes for m in args.models
+        for s in args.shapes
+        for m in args.models
         for n, k in [(n, 0) for n in sorted(args.levels, reverse=True)]
         + [(n, k) for n in refined_levels for k in args.orifice_levels if k]
     ]
@@ -142,9 +154,7 @@ def main() -> int:
     # what pysilo's study tables quote as the mesh error of a resolution
     table[
         ["shape", "model", "cells_across", "orifice_refinement", "half", "end_time", "Q", "Q_error", "reference"]
-    ].to_csv(
-        args.docs / "speed-vs-error.csv", index=False
-    )
+    ].to_csv(args.docs / "speed-vs-error.csv", index=False)
 
     lines = [
         "# Speed against error",
@@ -178,7 +188,9 @@ def main() -> int:
         group = group.sort_values("cells_across")
         refined = levels > 0
         ax.loglog(
-            group.wall_time, group.Q_error.clip(lower=1e-5), "s--" if refined else "o-",
+            group.wall_time,
+            group.Q_error.clip(lower=1e-5),
+            "s--" if refined else "o-",
             label=f"{shape}, {model}" + (f", +{levels} orifice levels" if refined else ""),
         )
         for _, r in group.iterrows():

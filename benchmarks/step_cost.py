@@ -33,8 +33,12 @@ def make_case(folder: Path, resolution: int, steps: int, dt: float, newtonian_nu
     if stock:
         transport = folder / "constant" / "transportProperties"
         text = transport.read_text()
-        text = re.sub(r"transportModel\s+muI;\s*muICoeffs\s*\{[^}]*\}",
-                      f"transportModel  Newtonian;\n    nu              {newtonian_nu};", text, count=1)
+        text = re.sub(
+            r"transportModel\s+muI;\s*muICoeffs\s*\{[^}]*\}",
+            f"transportModel  Newtonian;\n    nu              {newtonian_nu};",
+            text,
+            count=1,
+        )
         transport.write_text(text)
     return folder
 

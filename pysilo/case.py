@@ -55,16 +55,13 @@ def fresh_folder(case: Path, force: bool) -> Path:
     if case.exists() and any(case.iterdir()):
         if not force:
             raise FileExistsError(
-                f"case folder {case} already holds a case; use --force to replace it "
-                "or --resume to continue it"
+                f"case folder {case} already holds a case; use --force to replace it or --resume to continue it"
             )
         shutil.rmtree(case)
     return case
 
 
-def write_case(
-    config: RunConfig, case: Path, force: bool = False, solver: str = "granularInterFoam"
-) -> Path:
+def write_case(config: RunConfig, case: Path, force: bool = False, solver: str = "granularInterFoam") -> Path:
     """Render, mesh and initialise `case` for `solver`; the config is saved
     beside it.
 
@@ -85,14 +82,10 @@ def write_case(
     if config.spin_up_time > 0:
         extension = case_values(config, solver)
         # written from spin_up on, so that end_time is a written time too
-        extension["write_interval"] = _dividing(
-            config.end_time - config.spin_up, extension["write_interval"]
-        )
+        extension["write_interval"] = _dividing(config.end_time - config.spin_up, extension["write_interval"])
         render_case(layers, case / EXTENSION_DIR, extension)
     if config.scene.has_insert:
-        write_insert_surface(
-            config.scene, case / "constant" / "triSurface" / "insert.stl", float(values["thickness"])
-        )
+        write_insert_surface(config.scene, case / "constant" / "triSurface" / "insert.stl", float(values["thickness"]))
     config_module.save(config, case / CONFIG_NAME)
     (case / "case.foam").touch()
     prepare(case)
@@ -103,7 +96,10 @@ def spin_up_config(config: RunConfig) -> RunConfig:
     """The configuration of `config`'s spin-up: the base model to run.spin_up,
     with the base model's step limits (an extension's own may be smaller)."""
     return dataclasses.replace(
-        config, model="base", spin_up=0.0, end_time=config.spin_up,
+        config,
+        model="base",
+        spin_up=0.0,
+        end_time=config.spin_up,
         numerics=dataclasses.replace(
             config.numerics,
             max_co=silo_numerics("base").max_co,

@@ -97,20 +97,24 @@ def _print_results(folder: Path, results: dict) -> None:
         f"{folder}: Q = {q['Q']:.3f} +- {q['uncertainty']:.3f} (fit over t in "
         f"[{q['window'][0]:.1f}, {q['window'][1]:.1f}]); static fraction {s['total']:.4f} "
         f"(above the insert {s['above_insert']:.4f}, elsewhere {s['rest']:.4f}) at t = {s['time']:g}; "
-        f"{results['cells']} cells"
-        + (f", {cost['steps']} steps, wall time {cost['wall_time']:.0f} s" if cost else "")
+        f"{results['cells']} cells" + (f", {cost['steps']} steps, wall time {cost['wall_time']:.0f} s" if cost else "")
     )
     print(f"  pictures: {', '.join(str(folder / p) for p in results['pictures'])}")
 
 
 def _run(args: argparse.Namespace) -> int:
     silo = pipeline.run_silo(
-        None if args.resume else _config(args), Path(args.case),
-        ranks=args.np, resume=args.resume, force=args.force,
+        None if args.resume else _config(args),
+        Path(args.case),
+        ranks=args.np,
+        resume=args.resume,
+        force=args.force,
     )
     if silo.record.status == "converged":
-        print(f"{silo.folder}: Q converged within {silo.config.stop_tolerance:g}; "
-              f"stopped at t = {silo.record.reached_time:g}")
+        print(
+            f"{silo.folder}: Q converged within {silo.config.stop_tolerance:g}; "
+            f"stopped at t = {silo.record.reached_time:g}"
+        )
     if silo.interrupted:
         print(f"{silo.folder}: interrupted at t = {silo.record.reached_time:g}; continue with --resume")
         return 130
@@ -136,17 +140,30 @@ def _study(args: argparse.Namespace) -> int:
     study = study_module.load_study(args.study, overrides)
     directory = Path(args.dir or f"runs/study-{study.name}")
     start = time.perf_counter()
-    table = study_module.run_study(
-        study, directory, jobs=args.jobs, ranks=args.np, scheduler=args.scheduler
-    )
+    table = study_module.run_study(study, directory, jobs=args.jobs, ranks=args.np, scheduler=args.scheduler)
     wall = time.perf_counter() - start
-    shown = [c for c in ("case", "status", "Q", "Q_uncertainty", "static_fraction",
-                         "static_above_insert", "static_rest", "wall_time", "cells", "reason")
-             if c in table.columns]
+    shown = [
+        c
+        for c in (
+            "case",
+            "status",
+            "Q",
+            "Q_uncertainty",
+            "static_fraction",
+            "static_above_insert",
+            "static_rest",
+            "wall_time",
+            "cells",
+            "reason",
+        )
+        if c in table.columns
+    ]
     print(table[shown].to_string(index=False))
     failed = int((table["status"] != "completed").sum())
-    print(f"{directory}: {len(table)} cases, {failed} not completed, wall time {wall:.0f} s; "
-          f"table {directory / 'table.csv'} and .parquet")
+    print(
+        f"{directory}: {len(table)} cases, {failed} not completed, wall time {wall:.0f} s; "
+        f"table {directory / 'table.csv'} and .parquet"
+    )
     return 0 if failed == 0 else 1
 
 
@@ -165,7 +182,9 @@ def _add_case_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--end-time", type=float, help="simulated end time")
     parser.add_argument("--model", help="rheology: base | dilatancy | nonlocal | both")
     parser.add_argument(
-        "--set", action="append", metavar="SECTION.NAME=VALUE",
+        "--set",
+        action="append",
+        metavar="SECTION.NAME=VALUE",
         help="any configuration key, e.g. --set insert.gap=10 --set silo.fill_height=100",
     )
     parser.add_argument("--case", default="runs/silo", help="case folder (default runs/silo)")
@@ -205,13 +224,9 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("dir", help="study folder")
     report.set_defaults(run=_report)
 
-    incline = commands.add_parser(
-        "incline", help="steady flow down a rough incline against the Bagnold profile"
-    )
+    incline = commands.add_parser("incline", help="steady flow down a rough incline against the Bagnold profile")
     incline.add_argument("--tan-theta", type=float, default=0.7, help="slope (default 0.7)")
-    incline.add_argument(
-        "--cells", type=_positive(int, "--cells"), default=20, help="cells across the layer"
-    )
+    incline.add_argument("--cells", type=_positive(int, "--cells"), default=20, help="cells across the layer")
     incline.add_argument("--case", default="runs/incline", help="case folder")
     incline.add_argument("--force", action="store_true", help="replace an existing case")
     incline.set_defaults(run=_incline)

@@ -71,21 +71,15 @@ class RunConfig:
         except GeometryError as exc:
             raise ConfigError(str(exc)) from exc
         if self.model not in MODELS:
-            raise ConfigError(
-                f"run.model = {self.model!r} is unknown; allowed: {', '.join(MODELS)}"
-            )
+            raise ConfigError(f"run.model = {self.model!r} is unknown; allowed: {', '.join(MODELS)}")
         if not isinstance(self.stop_tolerance, (int, float)) or not 0 <= self.stop_tolerance < 1:
-            raise ConfigError(
-                f"run.stop_tolerance = {self.stop_tolerance!r} must be in [0, 1) (0: run to end_time)"
-            )
+            raise ConfigError(f"run.stop_tolerance = {self.stop_tolerance!r} must be in [0, 1) (0: run to end_time)")
         for name in ("end_time", "eta_air"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or value <= 0:
                 raise ConfigError(f"run.{name} = {value!r} must be a positive number")
         if not isinstance(self.spin_up, (int, float)) or not 0 <= self.spin_up < self.end_time:
-            raise ConfigError(
-                f"run.spin_up = {self.spin_up!r} must be in [0, end_time = {self.end_time})"
-            )
+            raise ConfigError(f"run.spin_up = {self.spin_up!r} must be in [0, end_time = {self.end_time})")
         for name in ("mu_s", "dmu", "I_0", "d", "rho_s", "eta_max", "phi_max", "rho_air"):
             value = getattr(self.rheology, name)
             if not isinstance(value, (int, float)) or value <= 0:
@@ -94,17 +88,14 @@ class RunConfig:
         if r.phi_max > 1:
             raise ConfigError(f"rheology.phi_max = {r.phi_max} must be at most 1")
         if not isinstance(r.phi_min, (int, float)) or not 0 < r.phi_min <= r.phi_max:
-            raise ConfigError(
-                f"rheology.phi_min = {r.phi_min!r} must be in (0, phi_max = {r.phi_max}]"
-            )
+            raise ConfigError(f"rheology.phi_min = {r.phi_min!r} must be in (0, phi_max = {r.phi_max}]")
         for name in ("phi_grad", "relaxation_strain", "dilatation_bound", "A", "g_insert"):
             value = getattr(r, name)
             if not isinstance(value, (int, float)) or value < 0:
                 raise ConfigError(f"rheology.{name} = {value!r} must be a number >= 0")
         if r.local_fluidity not in LOCAL_FLUIDITIES:
             raise ConfigError(
-                f"rheology.local_fluidity = {r.local_fluidity!r} is unknown; "
-                f"allowed: {', '.join(LOCAL_FLUIDITIES)}"
+                f"rheology.local_fluidity = {r.local_fluidity!r} is unknown; allowed: {', '.join(LOCAL_FLUIDITIES)}"
             )
         for name in ("max_co", "max_alpha_co", "max_delta_t", "delta_t"):
             value = getattr(self.numerics, name)
@@ -142,9 +133,7 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
     sections = {"silo", "insert", "mesh", "rheology", "numerics", "run"}
     unknown = set(data) - sections
     if unknown:
-        raise ConfigError(
-            f"unknown section(s) {', '.join(sorted(unknown))}; allowed: {', '.join(sorted(sections))}"
-        )
+        raise ConfigError(f"unknown section(s) {', '.join(sorted(unknown))}; allowed: {', '.join(sorted(sections))}")
     silo = _build("silo", Silo, data.get("silo", {}))
     insert_data = dict(data.get("insert", {}))
     insert_data.setdefault("x", silo.axis)  # centred unless placed

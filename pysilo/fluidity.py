@@ -68,9 +68,7 @@ def two_zone_fluidity(
             [m_c * math.cosh(m_c * y0), m_f * math.sinh(m_f * (h - y0))],
         ]
     )
-    rhs = np.array(
-        [g_f - g_c * (1 - math.cosh(m_c * y0)), g_c * m_c * math.sinh(m_c * y0)]
-    )
+    rhs = np.array([g_f - g_c * (1 - math.cosh(m_c * y0)), g_c * m_c * math.sinh(m_c * y0)])
     b, c = np.linalg.solve(matrix, rhs)
     creeping = g_c * (1 - np.cosh(m_c * y)) + b * np.sinh(m_c * y)
     flowing = g_f + c * np.cosh(m_f * (h - y))

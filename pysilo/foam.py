@@ -120,8 +120,5 @@ def run(
             raise FoamError(f"{' '.join(command)} in {case} timed out after {timeout} s") from exc
     if proc.returncode != 0:
         tail = "\n".join(log.read_text(errors="replace").splitlines()[-25:])
-        raise FoamError(
-            f"{' '.join(command)} failed in {case} (exit {proc.returncode}); "
-            f"log {log}:\n{tail}"
-        )
+        raise FoamError(f"{' '.join(command)} failed in {case} (exit {proc.returncode}); log {log}:\n{tail}")
     return log

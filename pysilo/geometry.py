@@ -33,13 +33,10 @@ class Silo:
         for name in ("width", "height", "fill_height", "orifice"):
             _require_positive(f"silo.{name}", getattr(self, name))
         if self.orifice >= self.width:
-            raise GeometryError(
-                f"silo.orifice = {self.orifice} must be less than silo.width = {self.width}"
-            )
+            raise GeometryError(f"silo.orifice = {self.orifice} must be less than silo.width = {self.width}")
         if self.fill_height >= self.height:
             raise GeometryError(
-                f"silo.fill_height = {self.fill_height} must be below silo.height = "
-                f"{self.height} (air above the fill)"
+                f"silo.fill_height = {self.fill_height} must be below silo.height = {self.height} (air above the fill)"
             )
 
     @property
@@ -142,25 +139,20 @@ class Insert:
 
     def validate(self, silo: Silo) -> None:
         if self.shape not in SHAPES:
-            raise GeometryError(
-                f"insert.shape = {self.shape!r} is unknown; allowed: {', '.join(SHAPES)}"
-            )
+            raise GeometryError(f"insert.shape = {self.shape!r} is unknown; allowed: {', '.join(SHAPES)}")
         if self.shape == "none":
             return
         if self.shape == "polygon":
             self._validate_polygon()
         elif self.vertices is not None:
-            raise GeometryError(
-                f"insert.vertices are only for shape 'polygon', not {self.shape!r}"
-            )
+            raise GeometryError(f"insert.vertices are only for shape 'polygon', not {self.shape!r}")
         for name in ("width", "height"):
             value = getattr(self, name)
             if value is not None:
                 _require_positive(f"insert.{name}", value)
         if (self.top is None) == (self.gap is None):
             raise GeometryError(
-                f"give exactly one of insert.top and insert.gap (got top = {self.top}, "
-                f"gap = {self.gap})"
+                f"give exactly one of insert.top and insert.gap (got top = {self.top}, gap = {self.gap})"
             )
         x0, x1, y0, y1 = self.bounds()
         if x0 <= 0.0 or x1 >= silo.width:

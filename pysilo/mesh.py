@@ -49,9 +49,7 @@ class MeshSettings:
         if not isinstance(self.half, bool):
             raise GeometryError(f"mesh.half = {self.half!r} must be true or false")
         if not isinstance(self.refinement, int) or not 0 <= self.refinement <= 4:
-            raise GeometryError(
-                f"mesh.refinement = {self.refinement!r} must be a whole number from 0 to 4"
-            )
+            raise GeometryError(f"mesh.refinement = {self.refinement!r} must be a whole number from 0 to 4")
 
 
 def mesh_values(scene: Scene, settings: MeshSettings) -> dict[str, object]:

@@ -26,9 +26,9 @@ def _ladder(path: Path) -> dict[tuple[str, str, int, int], float]:
         return {}
     with open(path, newline="") as handle:
         return {
-            (
-                row["shape"], row["model"], int(row["cells_across"]), int(row.get("orifice_refinement") or 0)
-            ): float(row["Q_error"])
+            (row["shape"], row["model"], int(row["cells_across"]), int(row.get("orifice_refinement") or 0)): float(
+                row["Q_error"]
+            )
             for row in csv.DictReader(handle)
         }
 
@@ -50,7 +50,9 @@ def _timestep_study(path: Path) -> dict[tuple[str, int, int, float], float]:
     with open(path, newline="") as handle:
         return {
             (
-                row["variant"], int(row["cells_across"]), int(float(row.get("orifice_refinement") or 0)),
+                row["variant"],
+                int(row["cells_across"]),
+                int(float(row.get("orifice_refinement") or 0)),
                 round(float(row["max_dt"]), 12),
             ): float(row["error"])
             for row in csv.DictReader(handle)

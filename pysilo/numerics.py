@@ -62,9 +62,7 @@ class Numerics:
 #: (docs/coupling.md): the momentum predictor off (its implicit mu(I) stress
 #: jams the discharge at this step) and SIMPLEC, whose Q at max dt 0.02
 #: equals PISO's at 0.00125 in the reference silo.
-SILO_NUMERICS = Numerics(
-    momentum_predictor=False, max_co=0.5, max_alpha_co=0.5, max_delta_t=0.02, consistent=True
-)
+SILO_NUMERICS = Numerics(momentum_predictor=False, max_co=0.5, max_alpha_co=0.5, max_delta_t=0.02, consistent=True)
 
 #: The default step of the models with the nonlocal fluidity: a Courant
 #: number of 0.04, and dt at most 0.01. Their Q moves with the step far more

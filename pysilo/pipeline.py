@@ -58,7 +58,10 @@ def run_silo(
             raise ConfigError("run_silo needs a configuration unless it resumes")
         case_module.write_case(config, folder, force=force)
     record = run.run_configured(
-        folder, ranks=ranks, resume=resume, progress=progress,
+        folder,
+        ranks=ranks,
+        resume=resume,
+        progress=progress,
         stop_when=post.convergence_watch(folder, config),
     )
     results = None if record.status == "interrupted" else post.post_process(folder, cost=record.to_dict())

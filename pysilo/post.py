@@ -89,9 +89,7 @@ class ConvergenceWatch:
             return False
         self._next_check = t + self.check_every
         try:
-            q = flow_rate(
-                *grain_mass_history(self.case, self.rho_granular), self.phi_rho_s, after=self.after
-            )
+            q = flow_rate(*grain_mass_history(self.case, self.rho_granular), self.phi_rho_s, after=self.after)
         except (PostError, ValueError, np.linalg.LinAlgError):
             return False
         if q.window[1] - q.window[0] < self.min_window:
@@ -111,7 +109,10 @@ def convergence_watch(case: Path, config: RunConfig) -> ConvergenceWatch | None:
         return None
     params = config.rheology
     return ConvergenceWatch(
-        Path(case), params.rho_bulk, params.phi_max * params.rho_s, config.stop_tolerance,
+        Path(case),
+        params.rho_bulk,
+        params.phi_max * params.rho_s,
+        config.stop_tolerance,
         after=config.spin_up_time,
     )
 
@@ -201,9 +202,7 @@ def static_fraction(case: Path, config: RunConfig, time: str) -> StaticFraction:
         return float(area[static & region].sum() / total) if total > 0 else float("nan")
 
     everywhere = np.ones_like(grains)
-    return StaticFraction(
-        time=float(time), total=share(everywhere), above_insert=share(above), rest=share(~above)
-    )
+    return StaticFraction(time=float(time), total=share(everywhere), above_insert=share(above), rest=share(~above))
 
 
 def contour_plots(case: Path, config: RunConfig, time: str, out_dir: Path) -> list[Path]:

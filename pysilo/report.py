@@ -57,16 +57,18 @@ def build_report(directory: Path) -> Path:
                     fig = Figure(figsize=(5, 4))
                     ax = fig.subplots()
                     shown = ax.pcolormesh(
-                        _edges(grid.columns.to_numpy(float)), _edges(grid.index.to_numpy(float)),
-                        grid.to_numpy(), shading="flat", cmap="viridis",
+                        _edges(grid.columns.to_numpy(float)),
+                        _edges(grid.index.to_numpy(float)),
+                        grid.to_numpy(),
+                        shading="flat",
+                        cmap="viridis",
                     )
                     fig.colorbar(shown, ax=ax, label=title)
                     ax.set_xlabel("insert width W_i / d")
                     ax.set_ylabel("height above the base H_i / d")
                     which = "" if model is None else f", {model} model"
                     sections.append(
-                        _figure(fig, out / f"map_{column}{suffix}.png",
-                                f"{title} over insert width and height{which}")
+                        _figure(fig, out / f"map_{column}{suffix}.png", f"{title} over insert width and height{which}")
                     )
 
         panels = []
@@ -145,9 +147,24 @@ def _against_base(done: pd.DataFrame, others: list[str], out: Path) -> list[str]
 
 def _table_html(table: pd.DataFrame, varying: list[str]) -> str:
     columns = [
-        c for c in ("case", *varying, "status", "Q", "Q_uncertainty", "static_fraction",
-                    "static_above_insert", "static_rest", "wall_time", "steps", "cells",
-                    "cells_across", "Q_mesh_error", "Q_dt_error", "reason")
+        c
+        for c in (
+            "case",
+            *varying,
+            "status",
+            "Q",
+            "Q_uncertainty",
+            "static_fraction",
+            "static_above_insert",
+            "static_rest",
+            "wall_time",
+            "steps",
+            "cells",
+            "cells_across",
+            "Q_mesh_error",
+            "Q_dt_error",
+            "reason",
+        )
         if c in table.columns
     ]
     body = table[columns].to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="")

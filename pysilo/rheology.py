@@ -56,18 +56,14 @@ def friction(I: ArrayLike, params: MuIParameters = MuIParameters()) -> NDArray[n
     return params.mu_s + params.dmu * rise
 
 
-def inertial_number(
-    gamma_dot: ArrayLike, p: ArrayLike, params: MuIParameters = MuIParameters()
-) -> NDArray[np.float64]:
+def inertial_number(gamma_dot: ArrayLike, p: ArrayLike, params: MuIParameters = MuIParameters()) -> NDArray[np.float64]:
     """I = |gd| d / sqrt(p+/rho_s); p <= 0 gives an infinite I."""
     p_plus = np.maximum(np.asarray(p, dtype=float), 0.0)
     with np.errstate(divide="ignore"):
         return np.asarray(gamma_dot, dtype=float) * params.d / np.sqrt(p_plus / params.rho_s)
 
 
-def viscosity(
-    gamma_dot: ArrayLike, p: ArrayLike, params: MuIParameters = MuIParameters()
-) -> NDArray[np.float64]:
+def viscosity(gamma_dot: ArrayLike, p: ArrayLike, params: MuIParameters = MuIParameters()) -> NDArray[np.float64]:
     """Granular dynamic viscosity eta = clip(mu(I) p+/|gd|, eta_min, eta_max)."""
     gd = np.maximum(np.asarray(gamma_dot, dtype=float), params.gamma_dot_min)
     p_plus = np.maximum(np.asarray(p, dtype=float), 0.0)
@@ -85,9 +81,7 @@ def bagnold_inertial_number(tan_theta: float, params: MuIParameters = MuIParamet
     return params.I_0 * (tan_theta - params.mu_s) / (params.mu_s + params.dmu - tan_theta)
 
 
-def inertial_number_of_friction(
-    mu: ArrayLike, params: MuIParameters = MuIParameters()
-) -> NDArray[np.float64]:
+def inertial_number_of_friction(mu: ArrayLike, params: MuIParameters = MuIParameters()) -> NDArray[np.float64]:
     """The inverse of mu(I): I = I_0 (mu - mu_s)/(mu_s + dmu - mu); 0 below mu_s."""
     mu = np.asarray(mu, dtype=float)
     top = params.mu_s + params.dmu

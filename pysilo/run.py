@@ -127,8 +127,14 @@ def run_case(
     fatal: list[str] = []
     with open(log_path, mode) as log:
         proc = subprocess.Popen(
-            command, cwd=case, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-            text=True, bufsize=1, start_new_session=True,
+            command,
+            cwd=case,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            bufsize=1,
+            start_new_session=True,
         )
         guard = _HangGuard(proc, limits.hang_timeout)
         bar = _Progress(start, end, enabled=progress)
@@ -181,31 +187,39 @@ def run_case(
         raise RunError(
             f"{case}: {solver} stopped with an OpenFOAM error at t = {reached:g}: "
             f"{fatal_reason(fatal)}; last good time {last_good}; see {log_path}",
-            case, last_good,
+            case,
+            last_good,
         )
     if guard.hung:
         raise RunError(
             f"{case}: {solver} wrote nothing for {limits.hang_timeout:g} s at t = {reached:g} "
             f"and was stopped as hung; last good time {last_good}; see {log_path}",
-            case, last_good,
+            case,
+            last_good,
         )
     if status == "diverged":
         raise RunError(
-            f"{case}: the solver diverged at t = {reached:g} ({failure}); "
-            f"last good time {last_good}; see {log_path}",
-            case, last_good,
+            f"{case}: the solver diverged at t = {reached:g} ({failure}); last good time {last_good}; see {log_path}",
+            case,
+            last_good,
         )
     if status in ("completed", "converged") and proc.returncode != 0:
         tail = "\n".join(log_path.read_text(errors="replace").splitlines()[-15:])
         raise RunError(
-            f"{case}: {solver} failed (exit {proc.returncode}) at t = {reached:g}; "
-            f"last good time {last_good}:\n{tail}",
-            case, last_good,
+            f"{case}: {solver} failed (exit {proc.returncode}) at t = {reached:g}; last good time {last_good}:\n{tail}",
+            case,
+            last_good,
         )
     logger.info("%s: %s at t = %g after %d steps, %.1f s", case, status, reached, steps, wall)
     return RunRecord(
-        case=str(case), ranks=ranks, start_time=start, end_time=end, reached_time=reached,
-        steps=steps, wall_time=wall, status=status,
+        case=str(case),
+        ranks=ranks,
+        start_time=start,
+        end_time=end,
+        reached_time=reached,
+        steps=steps,
+        wall_time=wall,
+        status=status,
     )
 
 
@@ -230,9 +244,14 @@ def run_configured(
     case_module.switch_to_extension(case, complete_field_times(case)[-1])
     second = run_case(case, ranks=ranks, resume=True, progress=progress, stop_when=stop_when)
     return RunRecord(
-        case=str(case), ranks=ranks, start_time=first.start_time, end_time=second.end_time,
-        reached_time=second.reached_time, steps=first.steps + second.steps,
-        wall_time=first.wall_time + second.wall_time, status=second.status,
+        case=str(case),
+        ranks=ranks,
+        start_time=first.start_time,
+        end_time=second.end_time,
+        reached_time=second.reached_time,
+        steps=first.steps + second.steps,
+        wall_time=first.wall_time + second.wall_time,
+        status=second.status,
     )
 
 

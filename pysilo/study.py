@@ -115,17 +115,14 @@ def load_study(name_or_path: str, overrides: Mapping[str, Any] | None = None) ->
         unknown = set(data) - {"name", "base", "grid", "cases"}
         if unknown:
             raise config_module.ConfigError(
-                f"study file {path}: unknown key(s) {', '.join(sorted(unknown))}; "
-                "allowed: name, base, grid, cases"
+                f"study file {path}: unknown key(s) {', '.join(sorted(unknown))}; allowed: name, base, grid, cases"
             )
         if ("grid" in data) == ("cases" in data):
             raise config_module.ConfigError(f"study file {path}: give either grid or cases")
         grid = data.get("grid", {})
         for key, values in grid.items():
             if not isinstance(values, list) or not values:
-                raise config_module.ConfigError(
-                    f"study file {path}: grid.{key} = {values!r} must be a non-empty list"
-                )
+                raise config_module.ConfigError(f"study file {path}: grid.{key} = {values!r} must be a non-empty list")
         explicit = data.get("cases")
         if explicit is not None and (not isinstance(explicit, list) or not explicit):
             raise config_module.ConfigError(f"study file {path}: cases must be a non-empty list")
@@ -146,8 +143,12 @@ def run_one(spec: CaseSpec, folder: Path, ranks: int = 1) -> dict[str, Any]:
     try:
         resume = (folder / case_module.CONFIG_NAME).is_file() and run.has_results(folder)
         silo = pipeline.run_silo(
-            None if resume else config_module.from_mapping(spec.config), folder,
-            ranks=ranks, resume=resume, force=not resume, progress=False,
+            None if resume else config_module.from_mapping(spec.config),
+            folder,
+            ranks=ranks,
+            resume=resume,
+            force=not resume,
+            progress=False,
         )
         if silo.interrupted:
             raise KeyboardInterrupt
@@ -157,9 +158,7 @@ def run_one(spec: CaseSpec, folder: Path, ranks: int = 1) -> dict[str, Any]:
     except Exception as exc:  # recorded, and the sweep carries on
         reason = f"{type(exc).__name__}: {exc}"
         folder.mkdir(parents=True, exist_ok=True)
-        failed.write_text(
-            json.dumps({"reason": reason, "traceback": traceback.format_exc()}, indent=2)
-        )
+        failed.write_text(json.dumps({"reason": reason, "traceback": traceback.format_exc()}, indent=2))
         return {"case": spec.id, **spec.parameters, "status": "failed", "reason": reason}
 
 
@@ -282,9 +281,7 @@ def _dt_error(config: dict[str, Any], model: str) -> float | None:
     # became the default): not measured
     if any(key not in numerics or numerics[key] != getattr(default, key) for key in coupling):
         return None
-    return known_dt_error(
-        mesh["cells_across"], numerics["max_delta_t"], model, mesh.get("orifice_refinement", 0)
-    )
+    return known_dt_error(mesh["cells_across"], numerics["max_delta_t"], model, mesh.get("orifice_refinement", 0))
 
 
 def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:

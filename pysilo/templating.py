@@ -21,9 +21,7 @@ from .foam import data_dir
 TEMPLATES_DIR = data_dir("templates")
 
 
-def render_case(
-    layers: str | Path | Sequence[str | Path], case: Path, values: Mapping[str, Any]
-) -> Path:
+def render_case(layers: str | Path | Sequence[str | Path], case: Path, values: Mapping[str, Any]) -> Path:
     """Render the template folders `layers` into `case` (created; must be empty).
 
     A later layer's file replaces an earlier one's of the same path, so a case

@@ -124,9 +124,7 @@ def incline(
     surface_pressure = params.rho_air * cos_theta * (height - depth)
     reference = fluidity.incline_velocity if model == "nonlocal" else rheology.bagnold_velocity
     u_exact = reference(y[in_layer], tan_theta, depth, params, surface_pressure=surface_pressure)
-    change = float(
-        np.linalg.norm(u[in_layer] - before[in_layer]) / max(np.linalg.norm(u[in_layer]), 1e-300)
-    )
+    change = float(np.linalg.norm(u[in_layer] - before[in_layer]) / max(np.linalg.norm(u[in_layer]), 1e-300))
     return InclineResult(
         tan_theta=tan_theta,
         cells_in_layer=cells_in_layer,
@@ -171,8 +169,16 @@ def plane_shear(
     and the solver's viscosity can be held against the friction law.
     """
     _sheared_layer(
-        case, transport_values(params), height, cells, shear_rate * height, pressure,
-        lambda y: shear_rate * y, steps=steps, solver=solver, libs=libs,
+        case,
+        transport_values(params),
+        height,
+        cells,
+        shear_rate * height,
+        pressure,
+        lambda y: shear_rate * y,
+        steps=steps,
+        solver=solver,
+        libs=libs,
     )
     last = latest_time(case)
     u = read_field(case, "U", last)[:, 0]
@@ -274,8 +280,14 @@ def fluidity_layer(
         cell_u[j + 1] = 2 * face_u[j + 1] - cell_u[j]
     fixed = "type fixedValue; value uniform 0;"
     y = _sheared_layer(
-        case, transport_values(params, model="nonlocal"), layer.height, cells,
-        float(face_u[-1]), layer.pressure, lambda _: cell_u, steps=1,
+        case,
+        transport_values(params, model="nonlocal"),
+        layer.height,
+        cells,
+        float(face_u[-1]),
+        layer.pressure,
+        lambda _: cell_u,
+        steps=1,
         extra={
             "frozen_flow": True,
             "fluidity_base": fixed if base == "wall" else "type zeroGradient;",
@@ -394,9 +406,7 @@ def silo_box(
     flow = function_object_table(case, "outflow")
     last = latest_time(case)
     alpha = read_field(case, "alpha.granular", last)
-    finite = all(
-        np.all(np.isfinite(read_field(case, name, last))) for name in ("U", "p_rgh", "alpha.granular")
-    )
+    finite = all(np.all(np.isfinite(read_field(case, name, last))) for name in ("U", "p_rgh", "alpha.granular"))
     return SiloBoxResult(
         time=volume[:, 0],
         grain_mass=volume[:, 1] * density,

@@ -17,9 +17,6 @@ def test_profile_matches_and_converges(tmp_path, foam_env, tan_theta):
     for result in (coarse, fine):
         # steady: the profile moved by less than 0.1% over the last 200 time units
         assert result.steady_change < 1e-3
-    print(
-        f"tan(theta)={tan_theta}: L2 error {coarse.l2_error:.4f} (10 cells), "
-        f"{fine.l2_error:.4f} (20 cells)"
-    )
+    print(f"tan(theta)={tan_theta}: L2 error {coarse.l2_error:.4f} (10 cells), {fine.l2_error:.4f} (20 cells)")
     assert fine.l2_error < 0.02
     assert fine.l2_error < 0.7 * coarse.l2_error

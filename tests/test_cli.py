@@ -57,10 +57,16 @@ def test_the_cli_and_the_python_api_give_the_same_run(tmp_path, capsys, foam_env
     }
     silo = pysilo.run_silo(pysilo.from_mapping(settings), tmp_path / "python", progress=False)
     argv = ["run", "--case", str(tmp_path / "cli"), "--shape", "none", "--resolution", "40", "--end-time", "15"]
-    argv += [f"--set={key}" for key in (
-        "silo.width=46.875", "silo.height=60.9375", "silo.fill_height=50.0",
-        "mesh.orifice_refinement=0", "run.stop_tolerance=0",
-    )]
+    argv += [
+        f"--set={key}"
+        for key in (
+            "silo.width=46.875",
+            "silo.height=60.9375",
+            "silo.fill_height=50.0",
+            "mesh.orifice_refinement=0",
+            "run.stop_tolerance=0",
+        )
+    ]
     assert main(argv) == 0
     assert "Q = " in capsys.readouterr().out
     cli = json.loads((tmp_path / "cli" / "results.json").read_text())

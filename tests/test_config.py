@@ -16,9 +16,7 @@ def test_defaults_are_the_reference_case():
 
 def test_yaml_and_toml_files_round_trip(tmp_path):
     yaml_file = tmp_path / "run.yaml"
-    yaml_file.write_text(
-        "insert: {shape: circle, gap: 20}\nmesh: {cells_across: 256}\nrheology: {eta_max: 1.0e5}\n"
-    )
+    yaml_file.write_text("insert: {shape: circle, gap: 20}\nmesh: {cells_across: 256}\nrheology: {eta_max: 1.0e5}\n")
     c = config.load(yaml_file)
     assert c.scene.insert.bounds()[2] == pytest.approx(20.0)
     assert c.rheology.eta_max == 1e5

@@ -54,8 +54,10 @@ def default_run(tmp_path_factory, foam_env):
 def test_halving_the_step_moves_q_by_under_one_percent(default_run, tmp_path_factory):
     half_step = discharge(tmp_path_factory, "half-step", max_delta_t=SILO_NUMERICS.max_delta_t / 2)
     q, q_half = rate(default_run).Q, rate(half_step).Q
-    print(f"\nQ at max dt {SILO_NUMERICS.max_delta_t:g}: {q:.4f}; at half of it: {q_half:.4f}; "
-          f"difference {(q - q_half) / q_half:+.3%}")
+    print(
+        f"\nQ at max dt {SILO_NUMERICS.max_delta_t:g}: {q:.4f}; at half of it: {q_half:.4f}; "
+        f"difference {(q - q_half) / q_half:+.3%}"
+    )
     assert_bounded(default_run)
     assert_bounded(half_step)
     assert abs(q - q_half) <= 0.01 * q_half
@@ -69,18 +71,21 @@ def test_momentum_predictor_jams_the_discharge_without_a_bound(default_run, tmp_
     at = np.searchsorted(default_run.time, 15.0)
     drained_default = default_run.grain_mass[0] - default_run.grain_mass[at]
     drained_jammed = jammed.grain_mass[0] - jammed.grain_mass[-1]
-    print(f"\ndrained by t = 15: predictor {drained_jammed:.1f}, default {drained_default:.1f}; "
-          f"mass balance error of the jammed run {mass_balance_error(jammed):+.2%}")
+    print(
+        f"\ndrained by t = 15: predictor {drained_jammed:.1f}, default {drained_default:.1f}; "
+        f"mass balance error of the jammed run {mass_balance_error(jammed):+.2%}"
+    )
     assert drained_jammed < 0.3 * drained_default
 
 
 def test_momentum_predictor_with_a_viscous_number_bound_completes_with_the_same_q(default_run, tmp_path_factory):
-    bounded = discharge(tmp_path_factory, "bounded", momentum_predictor=True, consistent=False,
-                        max_viscous_number=40.0)
+    bounded = discharge(tmp_path_factory, "bounded", momentum_predictor=True, consistent=False, max_viscous_number=40.0)
     q, q_bounded = rate(default_run).Q, rate(bounded).Q
     steps = len(bounded.time) - 1
-    print(f"\npredictor on, viscous number <= 40: Q {q_bounded:.4f} in {steps} steps; "
-          f"default: Q {q:.4f} in {len(default_run.time) - 1} steps")
+    print(
+        f"\npredictor on, viscous number <= 40: Q {q_bounded:.4f} in {steps} steps; "
+        f"default: Q {q:.4f} in {len(default_run.time) - 1} steps"
+    )
     assert_bounded(bounded)
     assert abs(q_bounded - q) <= 0.02 * q
     assert steps > 3 * (len(default_run.time) - 1)  # the bound, not max_delta_t, set the step

@@ -29,8 +29,12 @@ def test_phi_grad_zero_reproduces_the_base_model(tmp_path, foam_env):
     fields = {}
     for model, params in (("base", MuIParameters()), ("dilatancy", MuIParameters(phi_grad=0.0))):
         result = validation.silo_box(
-            tmp_path / model, **NARROW_BOX, end_time=0.02, write_interval=0.0199,
-            params=params, model=model,
+            tmp_path / model,
+            **NARROW_BOX,
+            end_time=0.02,
+            write_interval=0.0199,
+            params=params,
+            model=model,
         )
         last = latest_time(result.case)
         fields[model] = {name: read_field(result.case, name, last) for name in ("U", "p", "alpha.granular")}
@@ -82,6 +86,8 @@ def test_coarse_silo_discharges_after_a_base_spin_up(tmp_path, foam_env, model):
         q[name] = post.post_process(folder, cost=record.to_dict())["flow_rate"]
     assert "relaxation_strain 0.1" in (tmp_path / model / "constant" / "transportProperties").read_text()
     assert q[model]["window"][0] >= 15.0
-    print(f"\nnarrow silo, {model} after a 15-unit base spin-up: Q = {q[model]['Q']:.3f} "
-          f"+- {q[model]['uncertainty']:.3f}, base {q['base']['Q']:.3f}, ratio {q[model]['Q'] / q['base']['Q']:.3f}")
+    print(
+        f"\nnarrow silo, {model} after a 15-unit base spin-up: Q = {q[model]['Q']:.3f} "
+        f"+- {q[model]['uncertainty']:.3f}, base {q['base']['Q']:.3f}, ratio {q[model]['Q'] / q['base']['Q']:.3f}"
+    )
     assert q[model]["Q"] > 0

@@ -81,10 +81,16 @@ def test_half_domain_gives_the_full_domains_flow_rate(tmp_path, foam_env):
         results[name] = post.post_process(folder, cost=record.to_dict())
     full, half = results["full"], results["half"]
     assert half["cells"] * 2 == full["cells"]
-    print("half domain, narrow silo: Q %.4f against %.4f (%+.2f%%), static %.4f against %.4f"
-          % (half["flow_rate"]["Q"], full["flow_rate"]["Q"],
-             100 * (half["flow_rate"]["Q"] / full["flow_rate"]["Q"] - 1),
-             half["static_fraction"]["total"], full["static_fraction"]["total"]))
+    print(
+        "half domain, narrow silo: Q %.4f against %.4f (%+.2f%%), static %.4f against %.4f"
+        % (
+            half["flow_rate"]["Q"],
+            full["flow_rate"]["Q"],
+            100 * (half["flow_rate"]["Q"] / full["flow_rate"]["Q"] - 1),
+            half["static_fraction"]["total"],
+            full["static_fraction"]["total"],
+        )
+    )
     assert half["flow_rate"]["Q"] == pytest.approx(full["flow_rate"]["Q"], rel=0.01)
 
 

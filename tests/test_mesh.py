@@ -80,7 +80,7 @@ def test_orifice_refinement_halves_the_cells_in_nested_boxes(tmp_path, foam_env,
     assert added == 2 * 3 * 16 * 32
     # the half orifice's 4 cells, split twice: 16 faces of a quarter cell
     boundary = (folder / "constant" / "polyMesh" / "boundary").read_text()
-    outlet = boundary[boundary.index("outlet"):]
+    outlet = boundary[boundary.index("outlet") :]
     assert int(outlet.split("nFaces")[1].split(";")[0]) == 16
 
 

@@ -52,9 +52,7 @@ def test_two_zone_layer_matches_the_closed_form_at_second_order(tmp_path, foam_e
 def test_incline_matches_the_boundary_value_solution(tmp_path, foam_env):
     errors = {}
     for cells in (40, 80):
-        result = validation.incline(
-            tmp_path / f"n{cells}", tan_theta=0.8, cells_in_layer=cells, model="nonlocal"
-        )
+        result = validation.incline(tmp_path / f"n{cells}", tan_theta=0.8, cells_in_layer=cells, model="nonlocal")
         assert result.steady_change < 2e-3
         errors[cells] = result.l2_error
     print("nonlocal incline tan 0.8, relative L2 error against solve_bvp by cells:", errors)
@@ -121,8 +119,10 @@ def test_nonlocal_after_a_base_spin_up_keeps_flowing(tmp_path, foam_env):
     results = post.post_process(folder, cost=record.to_dict())
     q = results["flow_rate"]
     assert q["window"][0] >= 15.0
-    print(f"nonlocal after a 15-unit base spin-up, narrow silo: Q = {q['Q']:.3f} +- {q['uncertainty']:.3f} "
-          f"over {q['window']}")
+    print(
+        f"nonlocal after a 15-unit base spin-up, narrow silo: Q = {q['Q']:.3f} +- {q['uncertainty']:.3f} "
+        f"over {q['window']}"
+    )
     assert q["Q"] > 10.0  # flows: from rest the same silo creeps at about 0.3
 
 
@@ -150,7 +150,10 @@ def test_the_stress_form_yields_from_rest_where_the_rate_form_creeps(tmp_path, f
     drained = {}
     for form in ("rate", "stress"):
         result = validation.silo_box(
-            tmp_path / form, **NARROW_BOX, end_time=5.0, model="nonlocal",
+            tmp_path / form,
+            **NARROW_BOX,
+            end_time=5.0,
+            model="nonlocal",
             params=MuIParameters(local_fluidity=form),
         )
         assert result.finite

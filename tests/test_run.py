@@ -118,8 +118,10 @@ def test_run_stops_once_q_has_converged(tmp_path, foam_env):
     assert record.status == "converged"
     assert record.reached_time < 0.8 * 70.0
     q_auto = post.post_process(folder, cost=record.to_dict())["flow_rate"]["Q"]
-    print(f"auto-stop at t = {record.reached_time:.1f} of 70 ({record.steps} steps): "
-          f"Q {q_auto:.4f} against {q_full:.4f} run to the end ({q_auto / q_full - 1:+.2%})")
+    print(
+        f"auto-stop at t = {record.reached_time:.1f} of 70 ({record.steps} steps): "
+        f"Q {q_auto:.4f} against {q_full:.4f} run to the end ({q_auto / q_full - 1:+.2%})"
+    )
     assert q_auto == pytest.approx(q_full, rel=2 * tolerance)
 
 

@@ -9,18 +9,14 @@ from pysilo import foam
 
 def test_built_artefacts_resolve_every_symbol(foam_env):
     for artefact in (foam_env.solver, foam_env.viscosity_library, foam_env.lib_dir / "libbodyAcceleration.so"):
-        out = subprocess.run(
-            ["ldd", "-r", str(artefact)], env=foam_env.variables(), capture_output=True, text=True
-        )
+        out = subprocess.run(["ldd", "-r", str(artefact)], env=foam_env.variables(), capture_output=True, text=True)
         assert out.returncode == 0, out.stderr
         assert "undefined symbol" not in out.stdout + out.stderr
         assert "not found" not in out.stdout
 
 
 def test_solver_reports_help(foam_env):
-    out = subprocess.run(
-        [str(foam_env.solver), "-help"], env=foam_env.variables(), capture_output=True, text=True
-    )
+    out = subprocess.run([str(foam_env.solver), "-help"], env=foam_env.variables(), capture_output=True, text=True)
     assert out.returncode == 0
     assert "granular" in out.stdout
 
@@ -61,15 +57,36 @@ def test_a_non_editable_install_runs_from_another_folder(tmp_path, foam_env):
     env.pop("PYSILO_BUILD_DIR", None)
     where = subprocess.run(
         [sys.executable, "-c", "import pysilo.templating as t; print(t.__file__, t.TEMPLATES_DIR)"],
-        cwd=elsewhere, env=env, capture_output=True, text=True, check=True,
+        cwd=elsewhere,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
     ).stdout.split()
     assert all(Path(p).is_relative_to(site) for p in where), where
     settings = ["run.stop_tolerance=0", "mesh.orifice_refinement=0"]
     settings += [f"silo.{key}={value}" for key, value in NARROW_SILO.items()]
     out = subprocess.run(
-        [sys.executable, "-m", "pysilo", "run", "--shape", "none", "--resolution", "40", "--end-time", "15",
-         *[a for s in settings for a in ("--set", s)], "--case", "case"],
-        cwd=elsewhere, env=env, capture_output=True, text=True, timeout=300,
+        [
+            sys.executable,
+            "-m",
+            "pysilo",
+            "run",
+            "--shape",
+            "none",
+            "--resolution",
+            "40",
+            "--end-time",
+            "15",
+            *[a for s in settings for a in ("--set", s)],
+            "--case",
+            "case",
+        ],
+        cwd=elsewhere,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert out.returncode == 0, out.stderr
     results = json.loads((elsewhere / "case" / "results.json").read_text())

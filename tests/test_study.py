@@ -98,7 +98,12 @@ def test_bad_studies_are_named(tmp_path, content, message):
 def test_presets_expand():
     shapes = study_module.load_study("shapes").cases()
     assert [c.parameters["insert.shape"] for c in shapes] == [
-        "none", "diamond", "square", "circle", "triangle_up", "triangle_down"
+        "none",
+        "diamond",
+        "square",
+        "circle",
+        "triangle_up",
+        "triangle_down",
     ]
     sizes = study_module.load_study("sizes").cases()
     assert len(sizes) == 50  # 5 widths x 5 gaps x base and nonlocal
@@ -127,11 +132,23 @@ def test_report_maps_over_insert_width_and_height(tmp_path):
     from pysilo.report import build_report
 
     rows = [
-        {"case": f"w{w}-g{g}", "insert.width": w, "insert.gap": g, "status": "completed",
-         "Q": 20.0 + 0.1 * w - 0.01 * g, "Q_uncertainty": 0.1, "static_fraction": 0.01 * w,
-         "static_above_insert": 0.0, "static_rest": 0.01, "wall_time": 1.0, "steps": 10,
-         "cells": 100, "cells_across": 128}
-        for w in (5.0, 10.0, 20.0) for g in (2.0, 10.0, 20.0, 40.0)
+        {
+            "case": f"w{w}-g{g}",
+            "insert.width": w,
+            "insert.gap": g,
+            "status": "completed",
+            "Q": 20.0 + 0.1 * w - 0.01 * g,
+            "Q_uncertainty": 0.1,
+            "static_fraction": 0.01 * w,
+            "static_above_insert": 0.0,
+            "static_rest": 0.01,
+            "wall_time": 1.0,
+            "steps": 10,
+            "cells": 100,
+            "cells_across": 128,
+        }
+        for w in (5.0, 10.0, 20.0)
+        for g in (2.0, 10.0, 20.0, 40.0)
     ]
     pd.DataFrame(rows).to_parquet(tmp_path / "table.parquet")
     page = build_report(tmp_path)
@@ -144,11 +161,24 @@ def test_report_sets_each_extension_against_the_base_model(tmp_path):
 
     shapes = ("none", "diamond", "circle")
     rows = [
-        {"case": f"{s}-{m}", "insert.shape": s, "run.model": m, "model": m, "status": "completed",
-         "Q": (20.0 if m == "base" else 15.0) + i, "Q_uncertainty": 0.1,
-         "static_fraction": 0.02 if m == "base" else 0.1, "static_above_insert": 0.0,
-         "static_rest": 0.01, "wall_time": 1.0, "steps": 10, "cells": 100, "cells_across": 128}
-        for i, s in enumerate(shapes) for m in ("base", "nonlocal")
+        {
+            "case": f"{s}-{m}",
+            "insert.shape": s,
+            "run.model": m,
+            "model": m,
+            "status": "completed",
+            "Q": (20.0 if m == "base" else 15.0) + i,
+            "Q_uncertainty": 0.1,
+            "static_fraction": 0.02 if m == "base" else 0.1,
+            "static_above_insert": 0.0,
+            "static_rest": 0.01,
+            "wall_time": 1.0,
+            "steps": 10,
+            "cells": 100,
+            "cells_across": 128,
+        }
+        for i, s in enumerate(shapes)
+        for m in ("base", "nonlocal")
     ]
     pd.DataFrame(rows).to_parquet(tmp_path / "table.parquet")
     page = build_report(tmp_path).read_text()
@@ -161,11 +191,26 @@ def test_report_maps_each_model_of_the_size_study(tmp_path):
     from pysilo.report import build_report
 
     rows = [
-        {"case": f"w{w}-g{g}-{m}", "insert.width": w, "insert.gap": g, "run.model": m, "model": m,
-         "status": "completed", "Q": 20.0 + 0.1 * w - 0.01 * g, "Q_uncertainty": 0.1,
-         "static_fraction": 0.01 * w, "static_above_insert": 0.0, "static_rest": 0.01,
-         "wall_time": 1.0, "steps": 10, "cells": 100, "cells_across": 128}
-        for w in (5.0, 10.0, 20.0) for g in (2.0, 10.0, 20.0) for m in ("base", "nonlocal")
+        {
+            "case": f"w{w}-g{g}-{m}",
+            "insert.width": w,
+            "insert.gap": g,
+            "run.model": m,
+            "model": m,
+            "status": "completed",
+            "Q": 20.0 + 0.1 * w - 0.01 * g,
+            "Q_uncertainty": 0.1,
+            "static_fraction": 0.01 * w,
+            "static_above_insert": 0.0,
+            "static_rest": 0.01,
+            "wall_time": 1.0,
+            "steps": 10,
+            "cells": 100,
+            "cells_across": 128,
+        }
+        for w in (5.0, 10.0, 20.0)
+        for g in (2.0, 10.0, 20.0)
+        for m in ("base", "nonlocal")
     ]
     pd.DataFrame(rows).to_parquet(tmp_path / "table.parquet")
     page = build_report(tmp_path).read_text()
@@ -194,8 +239,7 @@ def test_mesh_error_is_looked_up_from_the_ladder(tmp_path):
     # a ladder written before the orifice refinement existed reads as level 0
     old = tmp_path / "old.csv"
     old.write_text(
-        "shape,model,cells_across,half,end_time,Q,Q_error,reference\n"
-        "diamond,base,128,True,40,20.4,0.052,Richardson\n"
+        "shape,model,cells_across,half,end_time,Q,Q_error,reference\ndiamond,base,128,True,40,20.4,0.052,Richardson\n"
     )
     assert known_error("diamond", "base", 128, path=old) == pytest.approx(0.052)
 
