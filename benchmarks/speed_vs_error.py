@@ -20,7 +20,6 @@ of the resolution each case used.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from concurrent.futures import ProcessPoolExecutor
@@ -35,6 +34,7 @@ import pandas as pd  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from pysilo import case, config, post, run  # noqa: E402
+from pysilo import results as results_module  # noqa: E402
 
 
 def one_level(job: tuple[str, str, int, int, bool, float, float, str, bool]) -> dict | None:
@@ -49,7 +49,7 @@ def one_level(job: tuple[str, str, int, int, bool, float, float, str, bool]) -> 
         "half": half,
         "end_time": end_time,
     }
-    results_file = folder / "results.json"
+    results_file = folder / results_module.RESULTS_NAME
     if not results_file.is_file() and no_run:
         return None
     if not results_file.is_file():
@@ -60,15 +60,15 @@ def one_level(job: tuple[str, str, int, int, bool, float, float, str, bool]) -> 
         }
         case.write_case(config.from_mapping(data), folder, force=True)
         record = run.run_configured(folder, progress=False)  # with the spin-up, if any
-        post.post_process(folder, cost=record.to_dict())
-    results = json.loads(results_file.read_text())
+        post.post_process(folder, record)
+    results = results_module.load(folder)
     row.update(
-        Q=results["flow_rate"]["Q"],
-        Q_uncertainty=results["flow_rate"]["uncertainty"],
-        static_fraction=results["static_fraction"]["total"],
-        cells=results["cells"],
-        steps=results["cost"]["steps"],
-        wall_time=results["cost"]["wall_time"],
+        Q=results.flow_rate.Q,
+        Q_uncertainty=results.flow_rate.uncertainty,
+        static_fraction=results.static_fraction.total,
+        cells=results.cells,
+        steps=results.cost.steps,
+        wall_time=results.cost.wall_time,
     )
     return row
 

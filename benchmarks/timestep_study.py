@@ -36,7 +36,6 @@ Finished runs are reused (an interrupted study resumes). Writes
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -46,6 +45,7 @@ import pandas as pd
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from pysilo import case, config, post, run, validation  # noqa: E402
+from pysilo import results as results_module  # noqa: E402
 from pysilo.study import SPIN_UP  # noqa: E402
 
 SILOS = {
@@ -100,7 +100,7 @@ def one_run(job: tuple) -> dict:
     levels = args["orifice_refinement"]
     folder = Path(args["dir"]) / (f"{variant}-{cells}" + (f"-orifice{levels}" if levels else "") + f"-dt{dt:g}")
     row = {"variant": variant, "solver": solver, "cells_across": cells, "orifice_refinement": levels, "max_dt": dt}
-    results_file = folder / "results.json"
+    results_file = folder / results_module.RESULTS_NAME
     try:
         if not results_file.is_file() and args.get("no_run"):
             row["status"] = "not run"
@@ -121,20 +121,20 @@ def one_run(job: tuple) -> dict:
                 if variant in MODEL_VARIANTS
                 else run.run_case(folder, progress=False, solver=solver)
             )
-            post.post_process(folder, cost=record.to_dict())
-        results = json.loads(results_file.read_text())
-    except (run.RunError, post.PostError, OSError) as exc:
+            post.post_process(folder, record)
+        results = results_module.load(folder)
+    except (run.RunError, post.PostError, OSError, ValueError) as exc:
         row["status"] = f"failed: {str(exc).splitlines()[0][:160]}"
         return row
-    cost = results["cost"]
+    cost = results.cost
     row.update(
-        Q=results["flow_rate"]["Q"],
-        Q_uncertainty=results["flow_rate"]["uncertainty"],
-        static_fraction=results["static_fraction"]["total"],
-        steps=cost["steps"],
-        mean_dt=args["end_time"] / cost["steps"],
-        wall_time=cost["wall_time"],
-        wall_per_unit_time=cost["wall_time"] / args["end_time"],
+        Q=results.flow_rate.Q,
+        Q_uncertainty=results.flow_rate.uncertainty,
+        static_fraction=results.static_fraction.total,
+        steps=cost.steps,
+        mean_dt=args["end_time"] / cost.steps,
+        wall_time=cost.wall_time,
+        wall_per_unit_time=cost.wall_time / args["end_time"],
         status="completed",
     )
     return row

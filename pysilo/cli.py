@@ -15,6 +15,7 @@ from . import post as post_module
 from . import run as run_module
 from .config import ConfigError
 from .foam import FoamError
+from .results import Results
 
 
 def _positive(kind: type, name: str):
@@ -89,17 +90,15 @@ def _mesh(args: argparse.Namespace) -> int:
     return 0 if quality.ok else 1
 
 
-def _print_results(folder: Path, results: dict) -> None:
-    q = results["flow_rate"]
-    s = results["static_fraction"]
-    cost = results.get("cost", {})
+def _print_results(folder: Path, results: Results) -> None:
+    q, s, cost = results.flow_rate, results.static_fraction, results.cost
     print(
-        f"{folder}: Q = {q['Q']:.3f} +- {q['uncertainty']:.3f} (fit over t in "
-        f"[{q['window'][0]:.1f}, {q['window'][1]:.1f}]); static fraction {s['total']:.4f} "
-        f"(above the insert {s['above_insert']:.4f}, elsewhere {s['rest']:.4f}) at t = {s['time']:g}; "
-        f"{results['cells']} cells" + (f", {cost['steps']} steps, wall time {cost['wall_time']:.0f} s" if cost else "")
+        f"{folder}: Q = {q.Q:.3f} +- {q.uncertainty:.3f} (fit over t in "
+        f"[{q.window[0]:.1f}, {q.window[1]:.1f}]); static fraction {s.total:.4f} "
+        f"(above the insert {s.above_insert:.4f}, elsewhere {s.rest:.4f}) at t = {s.time:g}; "
+        f"{results.cells} cells" + (f", {cost.steps} steps, wall time {cost.wall_time:.0f} s" if cost else "")
     )
-    print(f"  pictures: {', '.join(str(folder / p) for p in results['pictures'])}")
+    print(f"  pictures: {', '.join(str(folder / p) for p in results.pictures)}")
 
 
 def _run(args: argparse.Namespace) -> int:

@@ -6,23 +6,23 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from . import case as case_module
 from . import config as config_module
 from . import post, run
 from .config import ConfigError, RunConfig
+from .results import Results
 
 
 @dataclass(frozen=True)
 class SiloRun:
-    """What `run_silo` did: the run's record, and its results (those of
+    """What `run_silo` did: the run's record, and its results (also in
     results.json) unless it was interrupted before the end."""
 
     folder: Path
     config: RunConfig
     record: run.RunRecord
-    results: dict[str, Any] | None
+    results: Results | None
 
     @property
     def interrupted(self) -> bool:
@@ -64,5 +64,5 @@ def run_silo(
         progress=progress,
         stop_when=post.convergence_watch(folder, config),
     )
-    results = None if record.status == "interrupted" else post.post_process(folder, cost=record.to_dict())
+    results = None if record.status == "interrupted" else post.post_process(folder, record)
     return SiloRun(folder=folder, config=config, record=record, results=results)

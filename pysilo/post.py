@@ -11,24 +11,26 @@ standard error and half the difference between the two halves' rates.
 
 from __future__ import annotations
 
-import json
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np  # noqa: E402
+import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.tri import Triangulation
-from numpy.typing import NDArray  # noqa: E402
+from numpy.typing import NDArray
 
-from . import config as config_module  # noqa: E402
-from .config import RunConfig  # noqa: E402
-from .fields import (  # noqa: E402
+from . import config as config_module
+from . import results as results_module
+from .config import RunConfig
+from .fields import (
     cell_centres,
     cell_volumes,
     complete_field_times,
     function_object_table,
     read_field,
 )
+from .results import Cost, FlowRate, Results, StaticFraction
+from .run import RunRecord
 
 STATIC_SPEED = 1e-3
 """|u| below which granular material counts as static (docs/model.md), in sqrt(g d)."""
@@ -36,20 +38,6 @@ STATIC_SPEED = 1e-3
 
 class PostError(RuntimeError):
     pass
-
-
-@dataclass
-class FlowRate:
-    Q: float
-    uncertainty: float
-    window: tuple[float, float]
-    first_half: float
-    second_half: float
-    fit_standard_error: float
-
-    @property
-    def halves_difference(self) -> float:
-        return abs(self.first_half - self.second_half) / max(abs(self.Q), 1e-300)
 
 
 def grain_mass_history(case: Path, rho_granular: float) -> tuple[NDArray, NDArray]:
@@ -174,14 +162,6 @@ def flow_rate(
     )
 
 
-@dataclass
-class StaticFraction:
-    time: float
-    total: float
-    above_insert: float
-    rest: float
-
-
 def static_fraction(case: Path, config: RunConfig, time: str) -> StaticFraction:
     """Share of the granular area (alpha >= 0.5) moving slower than STATIC_SPEED."""
     centres = cell_centres(case)
@@ -245,8 +225,9 @@ def contour_plots(case: Path, config: RunConfig, time: str, out_dir: Path) -> li
     return written
 
 
-def post_process(case: Path, cost: dict[str, object] | None = None) -> dict[str, object]:
-    """Q, static fractions and contour PNGs of a run; written to results.json."""
+def post_process(case: Path, record: RunRecord | None = None) -> Results:
+    """Q, static fractions and contour PNGs of a run, written to results.json.
+    The cost is `record`'s, else that of the case's earlier results."""
     case = Path(case)
     config = config_module.load(case / "pysilo.yaml")
     params = config.rheology
@@ -261,16 +242,23 @@ def post_process(case: Path, cost: dict[str, object] | None = None) -> dict[str,
     when = in_window[-1] if in_window else field_times[-1]
     static = static_fraction(case, config, when)
     pictures = contour_plots(case, config, when, case / "pictures")
-    results: dict[str, object] = {
-        "config": config.to_mapping(),
-        "model": config.model,
-        "rheology": asdict(params),
-        "flow_rate": {**asdict(q), "window": list(q.window), "halves_difference": q.halves_difference},
-        "static_fraction": asdict(static),
-        "cells": int(cell_volumes(case).size),
-        "pictures": [str(p.relative_to(case)) for p in pictures],
-    }
-    if cost:
-        results["cost"] = cost
-    (case / "results.json").write_text(json.dumps(results, indent=2))
+    if record is not None:
+        cost: Cost | None = Cost(
+            steps=record.steps,
+            wall_time=record.wall_time,
+            ranks=record.ranks,
+            status=record.status,
+            reached_time=record.reached_time,
+        )
+    else:
+        cost = results_module.load(case).cost if results_module.has_results(case) else None
+    results = Results(
+        config=config,
+        flow_rate=q,
+        static_fraction=static,
+        cells=int(cell_volumes(case).size),
+        pictures=tuple(str(p.relative_to(case)) for p in pictures),
+        cost=cost,
+    )
+    results.save(case)
     return results

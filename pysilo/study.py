@@ -28,9 +28,11 @@ import yaml
 from . import case as case_module
 from . import config as config_module
 from . import pipeline, run
+from . import results as results_module
 from .config import MODELS
 from .mesh_error import known_dt_error, known_error
 from .numerics import SILO_NUMERICS
+from .results import Results
 
 SHAPES = ["none", "diamond", "square", "circle", "triangle_up", "triangle_down"]
 #: The base-model time before an extension takes over: from rest the capped
@@ -135,9 +137,8 @@ def load_study(name_or_path: str, overrides: Mapping[str, Any] | None = None) ->
 def run_one(spec: CaseSpec, folder: Path, ranks: int = 1) -> dict[str, Any]:
     """Run (or resume) one case of a study; its outcome is written beside it."""
     folder = Path(folder)
-    done = folder / "results.json"
-    if done.is_file():
-        return _row(spec, json.loads(done.read_text()))
+    if results_module.has_results(folder):
+        return _row(spec, results_module.load(folder))
     failed = folder / "failed.json"
     failed.unlink(missing_ok=True)
     try:
@@ -220,8 +221,8 @@ def collect(study: Study, directory: Path) -> pd.DataFrame:
     rows = []
     for spec in study.cases():
         folder = Path(directory) / "cases" / spec.id
-        if (folder / "results.json").is_file():
-            rows.append(_row(spec, json.loads((folder / "results.json").read_text())))
+        if results_module.has_results(folder):
+            rows.append(_row(spec, results_module.load(folder)))
         elif (folder / "failed.json").is_file():
             reason = json.loads((folder / "failed.json").read_text())["reason"]
             rows.append({"case": spec.id, **spec.parameters, "status": "failed", "reason": reason})
@@ -237,51 +238,44 @@ def write_table(study: Study, directory: Path) -> pd.DataFrame:
     return table
 
 
-def _row(spec: CaseSpec, results: Mapping[str, Any]) -> dict[str, Any]:
-    q = results["flow_rate"]
-    s = results["static_fraction"]
-    cost = results.get("cost", {})
+def _row(spec: CaseSpec, results: Results) -> dict[str, Any]:
+    q, s, cost, config = results.flow_rate, results.static_fraction, results.cost, results.config
     return {
         "case": spec.id,
         **spec.parameters,
         "status": "completed",
-        "model": results.get("model", "base"),
-        "Q": q["Q"],
-        "Q_uncertainty": q["uncertainty"],
-        "fit_start": q["window"][0],
-        "fit_end": q["window"][1],
-        "static_fraction": s["total"],
-        "static_above_insert": s["above_insert"],
-        "static_rest": s["rest"],
-        "static_time": s["time"],
-        "wall_time": cost.get("wall_time"),
-        "steps": cost.get("steps"),
-        "cells": results["cells"],
-        "cells_across": results["config"]["mesh"]["cells_across"],
+        "model": results.model,
+        "Q": q.Q,
+        "Q_uncertainty": q.uncertainty,
+        "fit_start": q.window[0],
+        "fit_end": q.window[1],
+        "static_fraction": s.total,
+        "static_above_insert": s.above_insert,
+        "static_rest": s.rest,
+        "static_time": s.time,
+        "wall_time": cost.wall_time if cost else None,
+        "steps": cost.steps if cost else None,
+        "cells": results.cells,
+        "cells_across": config.mesh.cells_across,
         # measured by benchmarks/speed_vs_error.py; empty where not measured
         "Q_mesh_error": known_error(
-            results["config"]["insert"]["shape"],
-            results.get("model", "base"),
-            results["config"]["mesh"]["cells_across"],
-            results["config"]["mesh"].get("orifice_refinement", 0),
+            config.scene.insert.shape, results.model, config.mesh.cells_across, config.mesh.orifice_refinement
         ),
         # measured by benchmarks/timestep_study.py for the default numerics
-        "Q_dt_error": _dt_error(results["config"], results.get("model", "base")),
+        "Q_dt_error": _dt_error(config),
     }
 
 
-def _dt_error(config: dict[str, Any], model: str) -> float | None:
+def _dt_error(config: config_module.RunConfig) -> float | None:
     """The time-step error measured for these settings: only for the default
     coupling, each model's own (the time-step study's `granular` variant for
     base, the model's name for the others) on its mesh."""
-    numerics, mesh = config["numerics"], config["mesh"]
-    default = SILO_NUMERICS
     coupling = ("momentum_predictor", "consistent", "consistent_max_ratio", "max_viscous_number")
-    # a results.json without a key predates it (a PISO run before SIMPLEC
-    # became the default): not measured
-    if any(key not in numerics or numerics[key] != getattr(default, key) for key in coupling):
+    if any(getattr(config.numerics, key) != getattr(SILO_NUMERICS, key) for key in coupling):
         return None
-    return known_dt_error(mesh["cells_across"], numerics["max_delta_t"], model, mesh.get("orifice_refinement", 0))
+    return known_dt_error(
+        config.mesh.cells_across, config.numerics.max_delta_t, config.model, config.mesh.orifice_refinement
+    )
 
 
 def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:

@@ -70,6 +70,11 @@ def test_the_cli_and_the_python_api_give_the_same_run(tmp_path, capsys, foam_env
     assert main(argv) == 0
     assert "Q = " in capsys.readouterr().out
     cli = json.loads((tmp_path / "cli" / "results.json").read_text())
-    assert silo.results["flow_rate"]["Q"] > 10
-    assert cli["flow_rate"]["Q"] == pytest.approx(silo.results["flow_rate"]["Q"], rel=1e-9)
-    assert cli["config"] == silo.results["config"]
+    assert silo.results.flow_rate.Q > 10
+    assert cli["flow_rate"]["Q"] == pytest.approx(silo.results.flow_rate.Q, rel=1e-9)
+    assert cli["config"] == silo.results.config.to_mapping()
+    # read back as the typed object; post-processed again, the run keeps its cost
+    again = pysilo.load_results(tmp_path / "python")
+    assert again == silo.results and again.cost.steps == silo.record.steps > 0
+    assert main(["post", "--case", str(tmp_path / "python")]) == 0
+    assert pysilo.load_results(tmp_path / "python").cost == silo.results.cost

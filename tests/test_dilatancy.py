@@ -83,11 +83,11 @@ def test_coarse_silo_discharges_after_a_base_spin_up(tmp_path, foam_env, model):
         folder = case.write_case(config.from_mapping(settings), tmp_path / name)
         record = run.run_configured(folder, progress=False)
         assert record.status == "completed" and record.reached_time == pytest.approx(40.0)
-        q[name] = post.post_process(folder, cost=record.to_dict())["flow_rate"]
+        q[name] = post.post_process(folder, record).flow_rate
     assert "relaxation_strain 0.1" in (tmp_path / model / "constant" / "transportProperties").read_text()
-    assert q[model]["window"][0] >= 15.0
+    assert q[model].window[0] >= 15.0
     print(
-        f"\nnarrow silo, {model} after a 15-unit base spin-up: Q = {q[model]['Q']:.3f} "
-        f"+- {q[model]['uncertainty']:.3f}, base {q['base']['Q']:.3f}, ratio {q[model]['Q'] / q['base']['Q']:.3f}"
+        f"\nnarrow silo, {model} after a 15-unit base spin-up: Q = {q[model].Q:.3f} "
+        f"+- {q[model].uncertainty:.3f}, base {q['base'].Q:.3f}, ratio {q[model].Q / q['base'].Q:.3f}"
     )
-    assert q[model]["Q"] > 0
+    assert q[model].Q > 0

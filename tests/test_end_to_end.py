@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from pysilo import case, config, post, run
+from pysilo import results as results_module
 from pysilo.validation import NARROW_SILO
 
 SMALL = {
@@ -32,20 +33,21 @@ def test_two_shapes_end_to_end(tmp_path, foam_env, shape):
     folder = case.write_case(small(shape), tmp_path / shape)
     record = run.run_case(folder, progress=False)
     assert record.status == "completed" and record.reached_time == pytest.approx(30.0)
-    results = post.post_process(folder, cost=record.to_dict())
-    q = results["flow_rate"]
-    assert q["Q"] > 0
-    assert q["halves_difference"] < 0.05  # steady over the fit window
-    assert q["window"][1] - q["window"][0] > 5.0
-    s = results["static_fraction"]
-    for key in ("total", "above_insert", "rest"):
-        assert 0.0 <= s[key] <= 1.0
-    for picture in results["pictures"]:
+    results = post.post_process(folder, record)
+    q = results.flow_rate
+    assert q.Q > 0
+    assert q.halves_difference < 0.05  # steady over the fit window
+    assert q.window[1] - q.window[0] > 5.0
+    s = results.static_fraction
+    for share in (s.total, s.above_insert, s.rest):
+        assert 0.0 <= share <= 1.0
+    for picture in results.pictures:
         assert (folder / picture).stat().st_size > 10_000
     saved = json.loads((folder / "results.json").read_text())
-    assert saved["flow_rate"]["Q"] == pytest.approx(q["Q"])
+    assert saved["flow_rate"]["Q"] == pytest.approx(q.Q)
     assert saved["config"]["insert"]["shape"] == shape
-    print(f"{shape}: Q = {q['Q']:.3f} +- {q['uncertainty']:.3f}, static {s['total']:.3f}")
+    assert results_module.load(folder) == results
+    print(f"{shape}: Q = {q.Q:.3f} +- {q.uncertainty:.3f}, static {s.total:.3f}")
 
 
 def test_interrupted_run_resumes(tmp_path, foam_env):
@@ -78,20 +80,20 @@ def test_half_domain_gives_the_full_domains_flow_rate(tmp_path, foam_env):
         settings = {**narrow, "mesh": {**narrow["mesh"], "half": half}}
         folder = case.write_case(config.from_mapping(settings), tmp_path / name)
         record = run.run_case(folder, progress=False)
-        results[name] = post.post_process(folder, cost=record.to_dict())
+        results[name] = post.post_process(folder, record)
     full, half = results["full"], results["half"]
-    assert half["cells"] * 2 == full["cells"]
+    assert half.cells * 2 == full.cells
     print(
         "half domain, narrow silo: Q %.4f against %.4f (%+.2f%%), static %.4f against %.4f"
         % (
-            half["flow_rate"]["Q"],
-            full["flow_rate"]["Q"],
-            100 * (half["flow_rate"]["Q"] / full["flow_rate"]["Q"] - 1),
-            half["static_fraction"]["total"],
-            full["static_fraction"]["total"],
+            half.flow_rate.Q,
+            full.flow_rate.Q,
+            100 * (half.flow_rate.Q / full.flow_rate.Q - 1),
+            half.static_fraction.total,
+            full.static_fraction.total,
         )
     )
-    assert half["flow_rate"]["Q"] == pytest.approx(full["flow_rate"]["Q"], rel=0.01)
+    assert half.flow_rate.Q == pytest.approx(full.flow_rate.Q, rel=0.01)
 
 
 @pytest.mark.parametrize(

@@ -116,14 +116,10 @@ def test_nonlocal_after_a_base_spin_up_keeps_flowing(tmp_path, foam_env):
     assert record.status == "completed" and record.reached_time == pytest.approx(40.0)
     assert (folder / "15" / "fluidity").is_file() and (folder / "40" / "fluidity").is_file()
     assert "muINonlocal" in (folder / "constant" / "transportProperties").read_text()
-    results = post.post_process(folder, cost=record.to_dict())
-    q = results["flow_rate"]
-    assert q["window"][0] >= 15.0
-    print(
-        f"nonlocal after a 15-unit base spin-up, narrow silo: Q = {q['Q']:.3f} +- {q['uncertainty']:.3f} "
-        f"over {q['window']}"
-    )
-    assert q["Q"] > 10.0  # flows: from rest the same silo creeps at about 0.3
+    q = post.post_process(folder, record).flow_rate
+    assert q.window[0] >= 15.0
+    print(f"nonlocal after a 15-unit base spin-up, narrow silo: Q = {q.Q:.3f} +- {q.uncertainty:.3f} over {q.window}")
+    assert q.Q > 10.0  # flows: from rest the same silo creeps at about 0.3
 
 
 def test_spin_up_is_checked_and_applies_to_extensions_only():

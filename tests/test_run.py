@@ -108,7 +108,7 @@ def test_run_stops_once_q_has_converged(tmp_path, foam_env):
     }
     full = case.write_case(config.from_mapping(narrow), tmp_path / "full")
     run.run_case(full, progress=False)
-    q_full = post.post_process(full)["flow_rate"]["Q"]
+    q_full = post.post_process(full).flow_rate.Q
 
     tolerance = 0.01
     settings = {**narrow, "run": {**narrow["run"], "stop_tolerance": tolerance}}
@@ -117,7 +117,7 @@ def test_run_stops_once_q_has_converged(tmp_path, foam_env):
     record = run.run_case(folder, progress=False, stop_when=watch)
     assert record.status == "converged"
     assert record.reached_time < 0.8 * 70.0
-    q_auto = post.post_process(folder, cost=record.to_dict())["flow_rate"]["Q"]
+    q_auto = post.post_process(folder, record).flow_rate.Q
     print(
         f"auto-stop at t = {record.reached_time:.1f} of 70 ({record.steps} steps): "
         f"Q {q_auto:.4f} against {q_full:.4f} run to the end ({q_auto / q_full - 1:+.2%})"

@@ -277,20 +277,18 @@ def test_time_step_error_is_looked_up_from_the_study(tmp_path):
 def test_only_the_default_coupling_gets_the_measured_time_step_error():
     import dataclasses
 
-    from pysilo import study
+    from pysilo import config, study
     from pysilo.mesh_error import known_dt_error
     from pysilo.numerics import SILO_NUMERICS
 
     measured = known_dt_error(128, SILO_NUMERICS.max_delta_t)
     assert measured is not None and abs(measured) < 0.01  # docs/timestep-study.csv: -0.03%
-    default = {"numerics": dataclasses.asdict(SILO_NUMERICS), "mesh": {"cells_across": 128, "orifice_refinement": 0}}
-    assert study._dt_error(default, "base") == pytest.approx(measured)
+    default = config.from_mapping({"mesh": {"cells_across": 128, "orifice_refinement": 0}})
+    assert study._dt_error(default) == pytest.approx(measured)
     for change in ({"consistent": False}, {"momentum_predictor": True}, {"max_viscous_number": 40.0}):
-        other = {**default, "numerics": {**default["numerics"], **change}}
-        assert study._dt_error(other, "base") is None, change
-    refined = {**default, "mesh": {"cells_across": 128, "orifice_refinement": 3}}
-    assert study._dt_error(refined, "base") is None  # not measured on that mesh
-    older = {**default, "numerics": {k: v for k, v in default["numerics"].items() if k != "consistent"}}
-    assert study._dt_error(older, "base") is None  # written before the key existed: PISO
-    # a model the time-step study has not run has no error, not base's
-    assert study._dt_error(default, "no-such-model") is None
+        other = dataclasses.replace(default, numerics=dataclasses.replace(default.numerics, **change))
+        assert study._dt_error(other) is None, change
+    refined = dataclasses.replace(default, mesh=dataclasses.replace(default.mesh, orifice_refinement=3))
+    assert study._dt_error(refined) is None  # not measured on that mesh
+    # a model on a mesh the time-step study has not run it on has no error, not base's
+    assert study._dt_error(config.from_mapping({"run": {"model": "nonlocal", "spin_up": 15.0}})) is None

@@ -1,0 +1,120 @@
+"""A run's results as one typed object, and the one place that writes and
+reads them (results.json in the case folder)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from . import config as config_module
+from .config import RunConfig
+
+RESULTS_NAME = "results.json"
+
+
+@dataclass(frozen=True)
+class FlowRate:
+    """Q fitted over a steady window, with its uncertainty: the larger of the
+    fit's standard error and half the difference of the two halves' rates."""
+
+    Q: float
+    uncertainty: float
+    window: tuple[float, float]
+    first_half: float
+    second_half: float
+    fit_standard_error: float
+
+    @property
+    def halves_difference(self) -> float:
+        return abs(self.first_half - self.second_half) / max(abs(self.Q), 1e-300)
+
+
+@dataclass(frozen=True)
+class StaticFraction:
+    """Share of the grains slower than post.STATIC_SPEED at `time`: in all,
+    above the insert, and elsewhere."""
+
+    time: float
+    total: float
+    above_insert: float
+    rest: float
+
+
+@dataclass(frozen=True)
+class Cost:
+    """What the run cost (run.RunRecord's figures)."""
+
+    steps: int
+    wall_time: float
+    ranks: int = 1
+    status: str = "completed"
+    reached_time: float | None = None
+
+
+@dataclass(frozen=True)
+class Results:
+    """Q, the static fractions, the pictures (paths relative to the case) and
+    the cost of one run, with the configuration that made them."""
+
+    config: RunConfig
+    flow_rate: FlowRate
+    static_fraction: StaticFraction
+    cells: int
+    pictures: tuple[str, ...]
+    cost: Cost | None = None
+
+    @property
+    def model(self) -> str:
+        return self.config.model
+
+    def to_mapping(self) -> dict[str, Any]:
+        data: dict[str, Any] = {
+            "config": self.config.to_mapping(),
+            "model": self.model,
+            "rheology": asdict(self.config.rheology),
+            "flow_rate": {
+                **asdict(self.flow_rate),
+                "window": list(self.flow_rate.window),
+                "halves_difference": self.flow_rate.halves_difference,
+            },
+            "static_fraction": asdict(self.static_fraction),
+            "cells": self.cells,
+            "pictures": list(self.pictures),
+        }
+        if self.cost is not None:
+            data["cost"] = asdict(self.cost)
+        return data
+
+    @classmethod
+    def from_mapping(cls, data: dict[str, Any]) -> Results:
+        q = dict(data["flow_rate"])
+        q.pop("halves_difference", None)
+        q["window"] = tuple(q["window"])
+        cost = data.get("cost")
+        return cls(
+            config=config_module.from_mapping(data["config"]),
+            flow_rate=FlowRate(**q),
+            static_fraction=StaticFraction(**data["static_fraction"]),
+            cells=int(data["cells"]),
+            pictures=tuple(data["pictures"]),
+            cost=None if cost is None else Cost(**{k: cost[k] for k in Cost.__dataclass_fields__ if k in cost}),
+        )
+
+    def save(self, case: Path) -> Path:
+        path = Path(case) / RESULTS_NAME
+        path.write_text(json.dumps(self.to_mapping(), indent=2))
+        return path
+
+
+def has_results(case: Path) -> bool:
+    return (Path(case) / RESULTS_NAME).is_file()
+
+
+def load(case: Path) -> Results:
+    """The results a finished run wrote into `case`."""
+    path = Path(case) / RESULTS_NAME
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} does not exist: the run in {case} has not been post-processed")
+    return Results.from_mapping(json.loads(path.read_text()))
