@@ -78,6 +78,7 @@ def _parse_setting(item: str) -> tuple[str, object]:
 
 def _mesh(args: argparse.Namespace) -> int:
     config = _config(args)
+    _say_domain(config)
     start = time.perf_counter()
     folder = case_module.write_case(config, Path(args.case), force=args.force)
     quality = case_module.mesh_quality(config, folder)
@@ -101,9 +102,20 @@ def _print_results(folder: Path, results: Results) -> None:
     print(f"  pictures: {', '.join(str(folder / p) for p in results.pictures)}")
 
 
+def _say_domain(config: config_module.RunConfig) -> None:
+    if config.mesh.half:
+        print(
+            "half domain: the scene is its own mirror image, so only its left half is meshed; "
+            "Q, the static fractions and the pictures are the whole silo's (mesh.half=false for the full domain)"
+        )
+
+
 def _run(args: argparse.Namespace) -> int:
+    config = None if args.resume else _config(args)
+    if config is not None:
+        _say_domain(config)
     silo = pipeline.run_silo(
-        None if args.resume else _config(args),
+        config,
         Path(args.case),
         ranks=args.np,
         resume=args.resume,

@@ -22,7 +22,7 @@ from typing import Any
 import yaml
 
 from .geometry import GeometryError, Insert, Scene, Silo
-from .mesh import MeshSettings, mesh_values
+from .mesh import MeshSettings, mesh_values, resolve_half
 from .numerics import ETA_AIR, MODELS, SILO_NUMERICS, Numerics, silo_numerics
 from .rheology import MuIParameters
 
@@ -57,6 +57,13 @@ class RunConfig:
     def __post_init__(self) -> None:
         if self.numerics is None:
             object.__setattr__(self, "numerics", silo_numerics(self.model))
+        # the half domain wherever the scene allows it, unless the file says
+        object.__setattr__(self, "mesh", resolve_half(self.scene, self.mesh))
+
+    @property
+    def domain(self) -> str:
+        """'half' (the left half, mirrored: a symmetric scene) or 'full'."""
+        return "half" if self.mesh.half else "full"
 
     @property
     def spin_up_time(self) -> float:

@@ -15,7 +15,7 @@ topology per shape, where `polygon` takes any outline.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -32,8 +32,11 @@ class MeshSettings:
     cells_across: int = 128
     refinement: int = 1
     """Levels of refinement next to the insert (each halves the cell size)."""
-    half: bool = False
-    """Mesh only the left half, with a symmetry plane on the axis (mirror-symmetric scenes)."""
+    half: bool | None = None
+    """Mesh only the left half, with a symmetry plane on the axis. None (the
+    default): the half wherever the scene is its own mirror image in the axis
+    and the orifice's cells split at it (`half_domain_obstacle`); false forces
+    the full domain. Q and the static fractions are the whole silo's either way."""
     orifice_refinement: int = 2
     """Levels of refinement around the orifice (each halves the cell size), in
     nested boxes: level l covers (1 + L - l) orifice widths either side of the
@@ -46,8 +49,8 @@ class MeshSettings:
             raise GeometryError(
                 f"mesh.orifice_refinement = {self.orifice_refinement!r} must be a whole number from 0 to 3"
             )
-        if not isinstance(self.half, bool):
-            raise GeometryError(f"mesh.half = {self.half!r} must be true or false")
+        if self.half is not None and not isinstance(self.half, bool):
+            raise GeometryError(f"mesh.half = {self.half!r} must be true, false or null (automatic)")
         if not isinstance(self.refinement, int) or not 0 <= self.refinement <= 4:
             raise GeometryError(f"mesh.refinement = {self.refinement!r} must be a whole number from 0 to 4")
 
@@ -72,17 +75,14 @@ def mesh_values(scene: Scene, settings: MeshSettings) -> dict[str, object]:
         )
     n_side //= 2
     if settings.half:
-        _check_mirror_symmetric(scene)
-        if n_orifice % 2:
-            raise GeometryError(
-                f"mesh.half with resolution = {settings.cells_across}: the orifice's "
-                f"{n_orifice} cells do not split evenly at the axis; choose another resolution"
-            )
+        obstacle = half_domain_obstacle(scene, settings)
+        if obstacle:
+            raise GeometryError(f"mesh.half: {obstacle}")
         n_orifice //= 2
     n_y = round(silo.height / dx)
     values: dict[str, object] = {
         "width": silo.width,
-        "half": settings.half,
+        "half": bool(settings.half),
         "height": n_y * dx,
         "x1": n_side * dx,
         "x2": (n_side + n_orifice) * dx,
@@ -114,26 +114,45 @@ def mesh_values(scene: Scene, settings: MeshSettings) -> dict[str, object]:
     return values
 
 
-def _check_mirror_symmetric(scene: Scene) -> None:
-    """The half domain needs a scene that is its own mirror image in the axis."""
-    if not scene.has_insert:
-        return
+def half_domain_obstacle(scene: Scene, settings: MeshSettings) -> str | None:
+    """Why the scene cannot be meshed as its left half, or None if it can:
+    the insert must be centred on the axis and its own mirror image, and the
+    orifice's cells must split evenly at the axis."""
     axis = scene.silo.axis
-    insert = scene.insert
-    if abs(insert.x - axis) > 1e-9 * scene.silo.width:
-        raise GeometryError(
-            f"mesh.half: insert.x = {insert.x:g} is off the axis x = {axis:g}; "
-            "only a scene symmetric about the axis can be halved"
+    if scene.has_insert:
+        insert = scene.insert
+        if abs(insert.x - axis) > 1e-9 * scene.silo.width:
+            return (
+                f"insert.x = {insert.x:g} is off the axis x = {axis:g}; "
+                "only a scene symmetric about the axis can be halved"
+            )
+        outline = np.asarray(insert.outline(), float)
+        mirrored = outline.copy()
+        mirrored[:, 0] = 2 * axis - mirrored[:, 0]
+        distance = np.min(np.linalg.norm(outline[:, None, :] - mirrored[None, :, :], axis=2), axis=1)
+        if distance.max() > 1e-6 * max(insert.size()):
+            return (
+                f"the {insert.shape} insert is not symmetric about the axis; "
+                "only a scene symmetric about the axis can be halved"
+            )
+    n_orifice = round(scene.silo.orifice / cell_size(scene.silo, settings.cells_across))
+    if n_orifice % 2:
+        return (
+            f"with resolution = {settings.cells_across} the orifice's {n_orifice} cells "
+            "do not split evenly at the axis; choose another resolution"
         )
-    outline = np.asarray(insert.outline(), float)
-    mirrored = outline.copy()
-    mirrored[:, 0] = 2 * axis - mirrored[:, 0]
-    distance = np.min(np.linalg.norm(outline[:, None, :] - mirrored[None, :, :], axis=2), axis=1)
-    if distance.max() > 1e-6 * max(insert.size()):
-        raise GeometryError(
-            f"mesh.half: the {insert.shape} insert is not symmetric about the axis; "
-            "only a scene symmetric about the axis can be halved"
-        )
+    return None
+
+
+def resolve_half(scene: Scene, settings: MeshSettings) -> MeshSettings:
+    """`settings` with an automatic `half` (None) decided from the scene."""
+    if settings.half is not None:
+        return settings
+    try:
+        half = half_domain_obstacle(scene, settings) is None
+    except (GeometryError, ValueError, TypeError, ZeroDivisionError):
+        return settings  # a malformed scene or mesh: validate() names it
+    return replace(settings, half=half)
 
 
 def write_insert_surface(scene: Scene, path: Path, thickness: float) -> Path:

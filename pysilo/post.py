@@ -193,6 +193,13 @@ def contour_plots(case: Path, config: RunConfig, time: str, out_dir: Path) -> li
         "velocity": (np.linalg.norm(read_field(case, "U", time), axis=1), "|u| / sqrt(g d)", "viridis"),
         "pressure": (read_field(case, "p", time), "p / (rho_s g d)", "magma"),
     }
+    if config.mesh.half:
+        # the half domain shown as the whole silo: its mirror image in the axis
+        mirrored = centres.copy()
+        mirrored[:, 0] = 2 * config.scene.silo.axis - mirrored[:, 0]
+        centres = np.vstack([centres, mirrored])
+        alpha = np.concatenate([alpha, alpha])
+        fields = {name: (np.concatenate([v, v]), label, cmap) for name, (v, label, cmap) in fields.items()}
     tri = Triangulation(centres[:, 0], centres[:, 1])
     # drop triangles across the insert (longer than 3 cells) and in the air
     xy = centres[:, :2][tri.triangles]

@@ -73,6 +73,8 @@ class Results:
         data: dict[str, Any] = {
             "config": self.config.to_mapping(),
             "model": self.model,
+            # Q and the static fractions are the whole silo's on either
+            "domain": self.config.domain,
             "rheology": asdict(self.config.rheology),
             "flow_rate": {
                 **asdict(self.flow_rate),

@@ -9,6 +9,7 @@ import json
 import numpy as np
 import pytest
 
+import pysilo
 from pysilo import case, config, post, run
 from pysilo import results as results_module
 from pysilo.validation import NARROW_SILO
@@ -106,3 +107,42 @@ def test_half_domain_gives_the_full_domains_flow_rate(tmp_path, foam_env):
 def test_half_domain_refuses_an_asymmetric_scene(insert, message):
     with pytest.raises(config.ConfigError, match=message):
         config.from_mapping({"insert": insert, "mesh": {"half": True}})
+
+
+@pytest.mark.parametrize(
+    "insert, mesh, domain",
+    [
+        ({"shape": "diamond"}, {}, "half"),  # the default scene
+        ({"shape": "none"}, {}, "half"),
+        ({"shape": "triangle_up"}, {}, "half"),
+        ({"shape": "diamond", "x": 70.0}, {}, "full"),  # off the axis
+        ({"shape": "polygon", "vertices": [[70, 40], [80, 40], [80, 45], [70, 50]]}, {}, "full"),
+        ({"shape": "diamond"}, {"half": False}, "full"),  # asked for
+    ],
+)
+def test_the_domain_is_chosen_from_the_scene(insert, mesh, domain):
+    chosen = config.from_mapping({"insert": insert, "mesh": mesh})
+    assert chosen.domain == domain
+    # the saved configuration keeps the choice, so a resumed run meshes alike
+    assert config.from_mapping(chosen.to_mapping()).mesh.half is (domain == "half")
+
+
+@pytest.mark.slow
+def test_default_diamond_on_the_half_domain_matches_the_full_domain(tmp_path, foam_env):
+    """The default case, run to t = 40: Q within 0.1% and the static fraction
+    within 0.002 of the full domain's (measured: -0.09%, 0.0158 both)."""
+    results = {}
+    for half in (True, False):
+        settings = {"run": {"end_time": 40.0, "stop_tolerance": 0.0}, "mesh": {"half": half}}
+        silo = pysilo.run_silo(config.from_mapping(settings), tmp_path / str(half), progress=False)
+        results[half] = silo.results
+    half, full = results[True], results[False]
+    assert half.config.domain == "half" and full.config.domain == "full"
+    print(
+        f"\ndefault diamond to t = 40: Q {half.flow_rate.Q:.4f} half, {full.flow_rate.Q:.4f} full "
+        f"({half.flow_rate.Q / full.flow_rate.Q - 1:+.3%}); static {half.static_fraction.total:.4f}, "
+        f"{full.static_fraction.total:.4f}"
+    )
+    assert half.flow_rate.Q == pytest.approx(full.flow_rate.Q, rel=1e-3)
+    assert abs(half.static_fraction.total - full.static_fraction.total) < 0.002
+    assert abs(half.static_fraction.above_insert - full.static_fraction.above_insert) < 0.002

@@ -62,6 +62,7 @@ Description
 #include "fvcSmooth.H"
 #include "pseudoDilatancy.H"
 #include "muI.H"
+#include "profiling.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -162,42 +163,59 @@ int main(int argc, char *argv[])
                 }
             }
 
-            #include "alphaControls.H"
-
-            // granular: with dilatancy the phase fraction takes its expansion
-            // source (alphaSuSp.H) and rho follows the packing; off, this is
-            // interFoam's own code
-            if (dilatancy.active())
+            // granular: named scopes for the step profile (controlDict
+            // profiling { active yes; }); a trigger costs nothing when off
             {
-                dilatancy.correct();
+                addProfiling(alpha, "granular: phase fraction");
 
-                #define GRANULAR_DILATANCY
-                #include "alphaEqnSubCycle.H"
-                #undef GRANULAR_DILATANCY
+                #include "alphaControls.H"
 
-                dilatancy.correctDensity(rho, rhoPhi);
-            }
-            else
-            {
-                #include "alphaEqnSubCycle.H"
+                // granular: with dilatancy the phase fraction takes its
+                // expansion source (alphaSuSp.H) and rho follows the
+                // packing; off, this is interFoam's own code
+                if (dilatancy.active())
+                {
+                    {
+                        addProfiling(dilatancy, "granular: dilatancy");
+                        dilatancy.correct();
+                    }
+
+                    #define GRANULAR_DILATANCY
+                    #include "alphaEqnSubCycle.H"
+                    #undef GRANULAR_DILATANCY
+
+                    dilatancy.correctDensity(rho, rhoPhi);
+                }
+                else
+                {
+                    #include "alphaEqnSubCycle.H"
+                }
             }
 
             // granular: the nonlocal fluidity equation, when the granular
             // phase's model is muINonlocal, is solved in here, between the
             // phase fraction and the momentum equation
-            mixture.correct();
+            {
+                addProfiling(viscosity, "granular: viscosity");
+                mixture.correct();
+            }
 
             if (pimple.frozenFlow())
             {
                 continue;
             }
 
+            addProfiling(momentum, "granular: momentum equation");
             #include "UEqn.H"
+            endProfiling(momentum);
 
             // --- Pressure corrector loop
-            while (pimple.correct())
             {
-                #include "pEqn.H"
+                addProfiling(pressure, "granular: pressure correctors");
+                while (pimple.correct())
+                {
+                    #include "pEqn.H"
+                }
             }
 
             if (pimple.turbCorr())
