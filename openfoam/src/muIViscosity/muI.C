@@ -158,7 +158,9 @@ Foam::viscosityModels::muI::muI
         ),
         U_.mesh(),
         dimensionedScalar(dimViscosity, Zero)
-    )
+    ),
+    UEvent_(-1),
+    pEvent_(-1)
 {
     readCoeffs();
     nu_ = calcNu();
@@ -179,6 +181,25 @@ Foam::viscosityModels::muI::muI
 
 // * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * * //
 
+void Foam::viscosityModels::muI::correct()
+{
+    const volScalarField* pPtr = pressure();
+
+    if (pPtr && U_.eventNo() == UEvent_ && pPtr->eventNo() == pEvent_)
+    {
+        return;
+    }
+
+    nu_ = calcNu();
+
+    if (pPtr)
+    {
+        UEvent_ = U_.eventNo();
+        pEvent_ = pPtr->eventNo();
+    }
+}
+
+
 bool Foam::viscosityModels::muI::read
 (
     const dictionary& viscosityProperties
@@ -189,6 +210,7 @@ bool Foam::viscosityModels::muI::read
     muICoeffs_ = viscosityProperties.optionalSubDict(type() + "Coeffs");
     law_.read(muICoeffs_);
     readCoeffs();
+    UEvent_ = -1;
 
     return true;
 }

@@ -107,6 +107,12 @@ protected:
 
         volScalarField nu_;
 
+        //- The events of U and p that nu_ was made from: interFoam corrects
+        //  the mixture after every MULES corrector too, with U and p as
+        //  they were, and nu follows only them
+        label UEvent_;
+        label pEvent_;
+
 
     // Protected Member Functions
 
@@ -188,11 +194,8 @@ public:
             return nu_.boundaryField()[patchi];
         }
 
-        //- Correct the laminar viscosity
-        virtual void correct()
-        {
-            nu_ = calcNu();
-        }
+        //- Correct the laminar viscosity, where U or p has changed
+        virtual void correct();
 
         //- Read transportProperties dictionary
         virtual bool read(const dictionary& viscosityProperties);
