@@ -97,7 +97,8 @@ def _print_results(folder: Path, results: Results) -> None:
         f"{folder}: Q = {q.Q:.3f} +- {q.uncertainty:.3f} (fit over t in "
         f"[{q.window[0]:.1f}, {q.window[1]:.1f}]); static fraction {s.total:.4f} "
         f"(above the insert {s.above_insert:.4f}, elsewhere {s.rest:.4f}) at t = {s.time:g}; "
-        f"{results.cells} cells" + (f", {cost.steps} steps, wall time {cost.wall_time:.0f} s" if cost else "")
+        f"{results.cells} cells ({results.config.domain} domain)"
+        + (f", {cost.steps} steps on {cost.ranks} rank(s), wall time {cost.wall_time:.0f} s" if cost else "")
     )
     print(f"  pictures: {', '.join(str(folder / p) for p in results.pictures)}")
 
@@ -213,7 +214,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     run = commands.add_parser("run", help="mesh, run and post-process a silo case")
     _add_case_options(run)
-    run.add_argument("--np", type=_positive(int, "--np"), default=1, help="MPI ranks (default 1)")
+    run.add_argument(
+        "--np", type=_positive(int, "--np"), help="MPI ranks (default: one per 5000 cells, up to the cores)"
+    )
     run.add_argument("--resume", action="store_true", help="continue an interrupted run")
     run.set_defaults(run=_run)
 

@@ -155,6 +155,16 @@ def resolve_half(scene: Scene, settings: MeshSettings) -> MeshSettings:
     return replace(settings, half=half)
 
 
+def cell_count(case: Path) -> int:
+    """The cells of a meshed case, from the header of its owner list."""
+    with open(Path(case) / "constant" / "polyMesh" / "owner", "rb") as owner:
+        header = owner.read(2000).decode("ascii", errors="replace")
+    found = re.search(r"nCells:\s*(\d+)", header)
+    if not found:
+        raise GeometryError(f"{case}: no cell count in constant/polyMesh/owner")
+    return int(found.group(1))
+
+
 def write_insert_surface(scene: Scene, path: Path, thickness: float) -> Path:
     """The insert as a closed STL prism through (and beyond) the mesh's thickness."""
     outline = scene.insert.outline()

@@ -11,6 +11,7 @@ from . import case as case_module
 from . import config as config_module
 from . import post, run
 from .config import ConfigError, RunConfig
+from .mesh import cell_count
 from .results import Results
 
 
@@ -33,7 +34,7 @@ def run_silo(
     config: RunConfig | None,
     folder: Path | str,
     *,
-    ranks: int = 1,
+    ranks: int | None = None,
     resume: bool = False,
     force: bool = False,
     progress: bool = True,
@@ -44,7 +45,8 @@ def run_silo(
     configuration (`config` may then be None); `force=True` replaces a case
     that is there. The run stops once Q has converged within
     `config.stop_tolerance` (0: at end_time); an extension starts after its
-    base-model spin-up (`run.spin_up`)."""
+    base-model spin-up (`run.spin_up`). `ranks` None: as many MPI ranks as
+    the mesh pays for (run.ranks_for), one where the run has a spin-up."""
     folder = Path(folder)
     if resume and force:
         raise ConfigError("resume (--resume) and force (--force) exclude each other")
@@ -57,6 +59,8 @@ def run_silo(
         if config is None:
             raise ConfigError("run_silo needs a configuration unless it resumes")
         case_module.write_case(config, folder, force=force)
+    if ranks is None:
+        ranks = run.ranks_for(cell_count(folder), spin_up=config.spin_up_time > 0)
     record = run.run_configured(
         folder,
         ranks=ranks,

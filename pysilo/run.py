@@ -223,6 +223,29 @@ def run_case(
     )
 
 
+#: The cells per MPI rank above which a run uses more ranks:
+#: benchmarks/parallel_speedup.py measured a speed-up on 2 ranks of 1.49 at
+#: the default mesh (11315 cells, the half domain; 600 steps) and 1.89 at
+#: 256 across (45k cells), so 5000 cells per rank still pay
+CELLS_PER_RANK = 5000
+
+
+def available_cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def ranks_for(cells: int, spin_up: bool = False, cores: int | None = None) -> int:
+    """The MPI ranks a run of `cells` cells uses by default: one per
+    CELLS_PER_RANK cells, up to the cores; one for a run with a spin-up
+    (which runs serially)."""
+    if spin_up:
+        return 1
+    return max(1, min(cores or available_cores(), cells // CELLS_PER_RANK))
+
+
 def run_configured(
     case: Path,
     ranks: int = 1,

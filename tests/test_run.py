@@ -161,3 +161,23 @@ def test_convergence_watch_waits_out_a_spin_up(tmp_path):
     assert answers[45.0]
     with pytest.raises(post.PostError, match="only 1 samples of the grain mass after t = 15"):
         post.flow_rate(t[t <= 15.0], volume[t <= 15.0], 1.0, after=15.0)
+
+
+def test_ranks_follow_the_mesh():
+    # one rank per CELLS_PER_RANK cells (measured: 1.49 on 2 ranks at the
+    # default mesh's 11315 cells), up to the cores; serial with a spin-up
+    assert run.ranks_for(11315, cores=2) == 2
+    assert run.ranks_for(1200, cores=2) == 1  # the narrow silo of the tests
+    assert run.ranks_for(90000, cores=2) == 2
+    assert run.ranks_for(90000, cores=8) == 8
+    assert run.ranks_for(11315, cores=1) == 1
+    assert run.ranks_for(90000, spin_up=True, cores=8) == 1
+
+
+def test_cell_count_reads_the_mesh(tmp_path, foam_env):
+    from pysilo.fields import cell_volumes
+    from pysilo.mesh import cell_count
+
+    narrow = {"silo": dict(NARROW_SILO), "insert": {"shape": "none"}, "mesh": {"cells_across": 40}}
+    folder = case.write_case(config.from_mapping(narrow), tmp_path / "case")
+    assert cell_count(folder) == cell_volumes(folder).size > 0
