@@ -85,10 +85,9 @@ def test_hard_case(tmp_path, foam_env, name):
     assert result["status"] == "completed", result["reason"]
     assert result["finite"]
     low, high = result["alpha_range"]
-    # MULES overshoots by up to 3e-5 by the insert, and by up to 1.7e-4 with
-    # the dilatation's source at phi_grad = 1 (docs/hard-cases.md)
-    overshoot = 5e-4 if "dilatancy" in str(HARD_CASES[name]) else 1e-4
-    assert -1e-6 <= low and high <= 1 + overshoot
+    # MULES overshoots by up to 4e-6 by the insert, by 8.8e-5 with the
+    # dilatation's source at phi_grad = 1 (docs/hard-cases.md)
+    assert -1e-6 <= low and high <= 1 + 1e-4
     # grain mass: what left the silo went out through the orifice
     assert abs(result["lost"] * result["balance"]) <= 0.005 * max(result["lost"], 1e-3 * result["fill"])
     if result["packing_range"] is not None:
