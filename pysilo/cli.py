@@ -154,22 +154,7 @@ def _study(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     table = study_module.run_study(study, directory, jobs=args.jobs, ranks=args.np, scheduler=args.scheduler)
     wall = time.perf_counter() - start
-    shown = [
-        c
-        for c in (
-            "case",
-            "status",
-            "Q",
-            "Q_uncertainty",
-            "static_fraction",
-            "static_above_insert",
-            "static_rest",
-            "wall_time",
-            "cells",
-            "reason",
-        )
-        if c in table.columns
-    ]
+    shown = study_module.shown_columns(table, leave_out=("steps", "cells_across", "Q_mesh_error", "Q_dt_error"))
     print(table[shown].to_string(index=False))
     failed = int((table["status"] != "completed").sum())
     print(

@@ -6,9 +6,11 @@ import html
 import shutil
 from pathlib import Path
 
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+import numpy as np
+import pandas as pd
 from matplotlib.figure import Figure
+
+from .study import shown_columns
 
 
 def build_report(directory: Path) -> Path:
@@ -146,27 +148,7 @@ def _against_base(done: pd.DataFrame, others: list[str], out: Path) -> list[str]
 
 
 def _table_html(table: pd.DataFrame, varying: list[str]) -> str:
-    columns = [
-        c
-        for c in (
-            "case",
-            *varying,
-            "status",
-            "Q",
-            "Q_uncertainty",
-            "static_fraction",
-            "static_above_insert",
-            "static_rest",
-            "wall_time",
-            "steps",
-            "cells",
-            "cells_across",
-            "Q_mesh_error",
-            "Q_dt_error",
-            "reason",
-        )
-        if c in table.columns
-    ]
+    columns = shown_columns(table, first=("case", *varying))
     body = table[columns].to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="")
     return (
         "<h2>Cases</h2><p>Cost: wall time (s), time steps and cells of each run. "

@@ -134,6 +134,31 @@ def load_study(name_or_path: str, overrides: Mapping[str, Any] | None = None) ->
     return study
 
 
+#: The result columns of a study's table, in the order the CLI and the
+#: report show them (a column a table lacks is left out)
+RESULT_COLUMNS = (
+    "status",
+    "Q",
+    "Q_uncertainty",
+    "static_fraction",
+    "static_above_insert",
+    "static_rest",
+    "wall_time",
+    "steps",
+    "cells",
+    "cells_across",
+    "Q_mesh_error",
+    "Q_dt_error",
+    "reason",
+)
+
+
+def shown_columns(table: pd.DataFrame, first: tuple[str, ...] = ("case",), leave_out: tuple[str, ...] = ()) -> list:
+    """`first`, then RESULT_COLUMNS less `leave_out`, as far as `table` has them."""
+    wanted = [*first, *(c for c in RESULT_COLUMNS if c not in leave_out)]
+    return [c for c in wanted if c in table.columns]
+
+
 def run_one(spec: CaseSpec, folder: Path, ranks: int = 1) -> dict[str, Any]:
     """Run (or resume) one case of a study; its outcome is written beside it."""
     folder = Path(folder)

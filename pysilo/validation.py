@@ -380,15 +380,18 @@ def silo_box(
     solver: str = "granularInterFoam",
     model: str = "base",
     write_interval: float | None = None,
+    half: bool = False,
 ) -> SiloBoxResult:
     """A flat-bottomed silo without insert discharging through its orifice.
 
     `write_interval` (simulated time) replaces the run's own, for looking at
     the fields of the first steps. The mesh is uniform unless
-    `orifice_refinement` is given: the solver's checks are calibrated on it."""
+    `orifice_refinement` is given, and the full domain unless `half`: the
+    solver's checks are calibrated on them, and the grain mass and outflow
+    are those of the domain run."""
     config = RunConfig(
         scene=Scene(Silo(width, height, fill_height, orifice), Insert(shape="none")),
-        mesh=MeshSettings(cells_across=cells_across, orifice_refinement=orifice_refinement),
+        mesh=MeshSettings(cells_across=cells_across, orifice_refinement=orifice_refinement, half=half),
         rheology=params,
         numerics=numerics,
         end_time=end_time,

@@ -128,28 +128,29 @@ def test_sweep_on_a_dask_cluster(tmp_path, foam_env):
     assert (table.Q > 0).all()
 
 
+def size_row(w: float, g: float) -> dict:
+    """A completed case of a width x gap study, with a made-up Q and static fraction."""
+    return {
+        "case": f"w{w}-g{g}",
+        "insert.width": w,
+        "insert.gap": g,
+        "status": "completed",
+        "Q": 20.0 + 0.1 * w - 0.01 * g,
+        "Q_uncertainty": 0.1,
+        "static_fraction": 0.01 * w,
+        "static_above_insert": 0.0,
+        "static_rest": 0.01,
+        "wall_time": 1.0,
+        "steps": 10,
+        "cells": 100,
+        "cells_across": 128,
+    }
+
+
 def test_report_maps_over_insert_width_and_height(tmp_path):
     from pysilo.report import build_report
 
-    rows = [
-        {
-            "case": f"w{w}-g{g}",
-            "insert.width": w,
-            "insert.gap": g,
-            "status": "completed",
-            "Q": 20.0 + 0.1 * w - 0.01 * g,
-            "Q_uncertainty": 0.1,
-            "static_fraction": 0.01 * w,
-            "static_above_insert": 0.0,
-            "static_rest": 0.01,
-            "wall_time": 1.0,
-            "steps": 10,
-            "cells": 100,
-            "cells_across": 128,
-        }
-        for w in (5.0, 10.0, 20.0)
-        for g in (2.0, 10.0, 20.0, 40.0)
-    ]
+    rows = [size_row(w, g) for w in (5.0, 10.0, 20.0) for g in (2.0, 10.0, 20.0, 40.0)]
     pd.DataFrame(rows).to_parquet(tmp_path / "table.parquet")
     page = build_report(tmp_path)
     for figure in ("map_Q.png", "map_static_fraction.png"):
@@ -191,23 +192,7 @@ def test_report_maps_each_model_of_the_size_study(tmp_path):
     from pysilo.report import build_report
 
     rows = [
-        {
-            "case": f"w{w}-g{g}-{m}",
-            "insert.width": w,
-            "insert.gap": g,
-            "run.model": m,
-            "model": m,
-            "status": "completed",
-            "Q": 20.0 + 0.1 * w - 0.01 * g,
-            "Q_uncertainty": 0.1,
-            "static_fraction": 0.01 * w,
-            "static_above_insert": 0.0,
-            "static_rest": 0.01,
-            "wall_time": 1.0,
-            "steps": 10,
-            "cells": 100,
-            "cells_across": 128,
-        }
+        {**size_row(w, g), "case": f"w{w}-g{g}-{m}", "run.model": m, "model": m}
         for w in (5.0, 10.0, 20.0)
         for g in (2.0, 10.0, 20.0)
         for m in ("base", "nonlocal")
