@@ -90,4 +90,7 @@ def test_coarse_silo_discharges_after_a_base_spin_up(tmp_path, foam_env, model):
         f"\nnarrow silo, {model} after a 15-unit base spin-up: Q = {q[model].Q:.3f} "
         f"+- {q[model].uncertainty:.3f}, base {q['base'].Q:.3f}, ratio {q[model].Q / q['base'].Q:.3f}"
     )
-    assert q[model].Q > 0
+    # it flows after the spin-up: 14.58 (dilatancy) and 11.88 (both) were
+    # measured against the base model's 25.3, while the creeping branch of
+    # `both` drains at about 0.03 of it (docs/dilatancy.md)
+    assert 0.3 * q["base"].Q < q[model].Q < q["base"].Q

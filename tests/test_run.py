@@ -100,10 +100,14 @@ def test_two_ranks_match_serial(tmp_path, foam_env):
 
 @pytest.mark.slow
 def test_run_stops_once_q_has_converged(tmp_path, foam_env):
+    # uniform: with the default orifice boxes, which cover most of this
+    # narrow silo, its rate never holds steady (run to 70, the fit finds a
+    # window only from t = 40); uniform, Q is steady from t = 5 to 58 and the
+    # stop at t = 35 is within 0.25% of the run to the end (half domain and full)
     narrow = {
         "silo": dict(NARROW_SILO),
         "insert": {"shape": "none"},
-        "mesh": {"cells_across": 40},
+        "mesh": {"cells_across": 40, "orifice_refinement": 0},
         "run": {"end_time": 70.0},
     }
     full = case.write_case(config.from_mapping(narrow), tmp_path / "full")
