@@ -212,9 +212,16 @@ int main(int argc, char *argv[])
             // --- Pressure corrector loop
             {
                 addProfiling(pressure, "granular: pressure correctors");
+                #include "pEqnCoeffs.H"
+
                 while (pimple.correct())
                 {
                     #include "pEqn.H"
+                }
+
+                if (!correctPhi)
+                {
+                    rAU.clear();
                 }
             }
 

@@ -1,19 +1,11 @@
 {
-    if (correctPhi)
-    {
-        rAU.ref() = 1.0/UEqn.A();
-    }
-    else
-    {
-        rAU = 1.0/UEqn.A();
-    }
-
+    // granular: rAU, the ddtCorr flux, SIMPLEC's rAtU, rAUf and the body
+    // force are the outer corrector's (pEqnCoeffs.H)
     volVectorField HbyA(constrainHbyA(rAU()*UEqn.H(), U, p_rgh));
     surfaceScalarField phiHbyA
     (
         "phiHbyA",
-        fvc::flux(HbyA)
-      + MRF.zeroFilter(fvc::interpolate(rho*rAU())*fvc::ddtCorr(U, phi, Uf))
+        fvc::flux(HbyA) + phiDdtCorr
     );
     MRF.makeRelative(phiHbyA);
 
@@ -24,41 +16,15 @@
         fvc::makeAbsolute(phiHbyA, U);
     }
 
-    // granular: "consistent yes" in PIMPLE is SIMPLEC. Under the eta_max
-    // cap A is hundreds of times rho/dt, and PISO's mobility 1/A treats the
-    // grains as a stiff Darcy medium: its pressure, and the viscosity mu p
-    // made from it, are then far from the physical ones and Q moves with dt
-    // (docs/coupling.md). SIMPLEC's 1/(A - H1) is the mobility of a cell
-    // moving with its neighbours. Its ratio to 1/A is capped at
-    // consistentMaxRatio: pimpleFoam's 10 by default, which undoes most of
-    // the gain here; pysilo sets 1e4. rAUf below is SIMPLEC's when on.
-    tmp<volScalarField> rAtU(rAU());
-
-    const surfaceScalarField bodyForce
-    (
-        mixture.surfaceTensionForce() - ghf*fvc::snGrad(rho)
-    );
-
     if (pimple.consistent())
     {
-        const scalar maxRatio
-        (
-            pimple.dict().getOrDefault<scalar>("consistentMaxRatio", 10)
-        );
-        rAtU = 1.0/max(1.0/rAU() - UEqn.H1(), 1.0/(maxRatio*rAU()));
-
         const surfaceScalarField forceOld
         (
             (bodyForce - fvc::snGrad(p_rgh))*mesh.magSf()
         );
-        const volScalarField rAUExcess(rAU() - rAtU());
-        phiHbyA += fvc::interpolate(rAUExcess)*forceOld;
-        HbyA += rAUExcess*fvc::reconstruct(forceOld);
+        phiHbyA += fvc::interpolate(rAUExcess())*forceOld;
+        HbyA += rAUExcess()*fvc::reconstruct(forceOld);
     }
-
-    surfaceScalarField rAUf("rAUf", fvc::interpolate(rAtU()));
-
-    surfaceScalarField phig(bodyForce*rAUf*mesh.magSf());
 
     phiHbyA += phig;
 
@@ -113,10 +79,5 @@
             pRefValue - getRefCellValue(p, pRefCell)
         );
         p_rgh = p - rho*gh;
-    }
-
-    if (!correctPhi)
-    {
-        rAU.clear();
     }
 }
