@@ -23,7 +23,7 @@ import yaml
 
 from .geometry import GeometryError, Insert, Scene, Silo
 from .mesh import MeshSettings, mesh_values, resolve_half
-from .numerics import DILATANT_MODELS, ETA_AIR, MODELS, SILO_NUMERICS, Numerics, silo_numerics
+from .numerics import ETA_AIR, MODELS, SILO_NUMERICS, Numerics, silo_numerics
 from .rheology import MuIParameters
 
 #: the nonlocal model's forms of the local fluidity (rheology.local_fluidity)
@@ -57,12 +57,8 @@ class RunConfig:
     def __post_init__(self) -> None:
         if self.numerics is None:
             object.__setattr__(self, "numerics", silo_numerics(self.model))
-        # the half domain wherever the scene allows it, unless the file says;
-        # not with the dilatancy, whose default case collapses its time step
-        # at t = 33.5 on the half domain and not on the full (docs/usage.md)
-        if self.mesh.half is None and self.model in DILATANT_MODELS:
-            object.__setattr__(self, "mesh", dataclasses.replace(self.mesh, half=False))
-        object.__setattr__(self, "mesh", resolve_half(self.scene, self.mesh))
+        # the half domain wherever the scene and the model allow it, unless the file says
+        object.__setattr__(self, "mesh", resolve_half(self.scene, self.mesh, self.model))
 
     @property
     def domain(self) -> str:

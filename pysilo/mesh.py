@@ -25,6 +25,7 @@ from numpy.typing import NDArray
 from . import foam
 from .fields import cell_volumes
 from .geometry import GeometryError, Scene, cell_size
+from .numerics import DILATANT_MODELS
 
 
 @dataclass(frozen=True)
@@ -144,10 +145,15 @@ def half_domain_obstacle(scene: Scene, settings: MeshSettings) -> str | None:
     return None
 
 
-def resolve_half(scene: Scene, settings: MeshSettings) -> MeshSettings:
-    """`settings` with an automatic `half` (None) decided from the scene."""
+def resolve_half(scene: Scene, settings: MeshSettings, model: str = "base") -> MeshSettings:
+    """`settings` with an automatic `half` (None) decided from the scene and
+    the model: the models with the dilatancy keep the full domain, as their
+    default case collapses its time step at t = 33.5 on the half domain and
+    not on the full (docs/usage.md)."""
     if settings.half is not None:
         return settings
+    if model in DILATANT_MODELS:
+        return replace(settings, half=False)
     try:
         half = half_domain_obstacle(scene, settings) is None
     except (GeometryError, ValueError, TypeError, ZeroDivisionError):

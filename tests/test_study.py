@@ -128,23 +128,29 @@ def test_sweep_on_a_dask_cluster(tmp_path, foam_env):
     assert (table.Q > 0).all()
 
 
-def size_row(w: float, g: float) -> dict:
-    """A completed case of a width x gap study, with a made-up Q and static fraction."""
+def completed_row(**values) -> dict:
+    """A completed case of a study table: made-up figures, `values` on top."""
     return {
-        "case": f"w{w}-g{g}",
-        "insert.width": w,
-        "insert.gap": g,
         "status": "completed",
-        "Q": 20.0 + 0.1 * w - 0.01 * g,
         "Q_uncertainty": 0.1,
-        "static_fraction": 0.01 * w,
         "static_above_insert": 0.0,
         "static_rest": 0.01,
         "wall_time": 1.0,
         "steps": 10,
         "cells": 100,
         "cells_across": 128,
+        **values,
     }
+
+
+def size_row(w: float, g: float) -> dict:
+    """A case of a width x gap study, with a made-up Q and static fraction."""
+    return completed_row(
+        case=f"w{w}-g{g}",
+        **{"insert.width": w, "insert.gap": g},
+        Q=20.0 + 0.1 * w - 0.01 * g,
+        static_fraction=0.01 * w,
+    )
 
 
 def test_report_maps_over_insert_width_and_height(tmp_path):
@@ -162,22 +168,13 @@ def test_report_sets_each_extension_against_the_base_model(tmp_path):
 
     shapes = ("none", "diamond", "circle")
     rows = [
-        {
-            "case": f"{s}-{m}",
-            "insert.shape": s,
-            "run.model": m,
-            "model": m,
-            "status": "completed",
-            "Q": (20.0 if m == "base" else 15.0) + i,
-            "Q_uncertainty": 0.1,
-            "static_fraction": 0.02 if m == "base" else 0.1,
-            "static_above_insert": 0.0,
-            "static_rest": 0.01,
-            "wall_time": 1.0,
-            "steps": 10,
-            "cells": 100,
-            "cells_across": 128,
-        }
+        completed_row(
+            case=f"{s}-{m}",
+            **{"insert.shape": s, "run.model": m},
+            model=m,
+            Q=(20.0 if m == "base" else 15.0) + i,
+            static_fraction=0.02 if m == "base" else 0.1,
+        )
         for i, s in enumerate(shapes)
         for m in ("base", "nonlocal")
     ]
