@@ -186,6 +186,32 @@ def _study(args: argparse.Namespace) -> int:
     return 0 if failed == 0 else 1
 
 
+def _optimise(args: argparse.Namespace) -> int:
+    from . import optimise
+
+    optimisation = optimise.load_optimisation(args.file)
+    if args.trials is not None:
+        optimisation.trials = args.trials
+    directory = Path(args.dir or f"runs/optimise-{optimisation.name}")
+    start = time.perf_counter()
+    table = optimise.run_optimisation(optimisation, directory, jobs=args.jobs, ranks=args.np, scheduler=args.scheduler)
+    wall = time.perf_counter() - start
+    shown = ["trial", *(d.key for d in optimisation.space)]
+    shown += [c for c in ("status", "Q", "Q_ratio", "feasible", optimisation.goal.minimise, "wall_time", "reason")]
+    print(table[[c for c in shown if c in table.columns]].to_string(index=False))
+    best = optimise.best(table, optimisation.goal)
+    what = "the Pareto front" if optimisation.goal.pareto else "the best designs"
+    print(f"{what}:" if not best.empty else "no design met the goal")
+    if not best.empty:
+        print(best[[c for c in shown if c in best.columns]].to_string(index=False))
+    ran = int(table.status.isin(["completed", "failed"]).sum())
+    print(
+        f"{directory}: {ran} cases run (the no-insert reference among them), wall time {wall:.0f} s; "
+        f"table {directory / 'table.csv'}; resume with the same command"
+    )
+    return 0
+
+
 def _report(args: argparse.Namespace) -> int:
     from .report import build_report
 
@@ -241,8 +267,17 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("--end-time", type=float, help="simulated end time, for every case")
     study.set_defaults(run=_study)
 
-    report = commands.add_parser("report", help="an HTML report of a study's table and figures")
-    report.add_argument("dir", help="study folder")
+    optimise = commands.add_parser("optimise", help="search insert designs: least static material at a kept Q")
+    optimise.add_argument("file", help="optimisation file (.yaml): base, space, goal, trials, seed")
+    optimise.add_argument("--dir", help="optimisation folder (default runs/optimise-NAME)")
+    optimise.add_argument("--trials", type=_positive(int, "--trials"), help="designs to run (overrides the file)")
+    optimise.add_argument("--jobs", type=_positive(int, "--jobs"), default=1, help="cases at once (default 1)")
+    optimise.add_argument("--np", type=_positive(int, "--np"), default=1, help="MPI ranks per case")
+    optimise.add_argument("--scheduler", help="run the trials on this Dask scheduler (tcp://HOST:PORT)")
+    optimise.set_defaults(run=_optimise)
+
+    report = commands.add_parser("report", help="an HTML report of a study's or an optimisation's results")
+    report.add_argument("dir", help="study or optimisation folder")
     report.set_defaults(run=_report)
 
     incline = commands.add_parser("incline", help="steady flow down a rough incline against the Bagnold profile")

@@ -187,12 +187,15 @@ def static_fraction(case: Path, config: RunConfig, time: str) -> StaticFraction:
 
 
 def contour_plots(case: Path, config: RunConfig, time: str, out_dir: Path) -> list[Path]:
-    """Velocity magnitude and pressure in the grains, insert outlined (PNG)."""
+    """Velocity magnitude, pressure and the static zones (the cells that
+    static_fraction counts) in the grains, insert outlined (PNG)."""
     centres = cell_centres(case)
     alpha = read_field(case, "alpha.granular", time)
+    speed = np.linalg.norm(read_field(case, "U", time), axis=1)
     fields = {
-        "velocity": (np.linalg.norm(read_field(case, "U", time), axis=1), "|u| / sqrt(g d)", "viridis"),
+        "velocity": (speed, "|u| / sqrt(g d)", "viridis"),
         "pressure": (read_field(case, "p", time), "p / (rho_s g d)", "magma"),
+        "static": ((speed < STATIC_SPEED).astype(float), f"static: |u| < {STATIC_SPEED:g}", "cividis"),
     }
     if config.mesh.half:
         # the half domain shown as the whole silo: its mirror image in the axis
@@ -212,7 +215,9 @@ def contour_plots(case: Path, config: RunConfig, time: str, out_dir: Path) -> li
     for name, (values, label, cmap) in fields.items():
         fig = Figure(figsize=(5.2, 5))
         ax = fig.subplots()
-        shown = ax.tricontourf(tri, values, levels=40, cmap=cmap)
+        # the static map is two-valued: one contour at its middle
+        levels = [0.0, 0.5, 1.0] if name == "static" else 40
+        shown = ax.tricontourf(tri, values, levels=levels, cmap=cmap)
         fig.colorbar(shown, ax=ax, label=label)
         silo = config.scene.silo
         ax.plot([0, 0, silo.width, silo.width], [silo.height, 0, 0, silo.height], "k-", lw=1)

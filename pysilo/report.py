@@ -10,11 +10,13 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
+from . import extensions, optimise
 from .study import shown_columns
 
 
 def build_report(directory: Path) -> Path:
-    """Write `<directory>/report/index.html` with its PNGs beside it."""
+    """Write `<directory>/report/index.html` with its PNGs beside it, for a
+    study's folder or an optimisation's."""
     directory = Path(directory)
     table_path = directory / "table.parquet"
     if not table_path.is_file():
@@ -22,9 +24,11 @@ def build_report(directory: Path) -> Path:
     table = pd.read_parquet(table_path)
     out = directory / "report"
     out.mkdir(parents=True, exist_ok=True)
+    if optimise.is_optimisation(directory):
+        return _page(out, "pysilo optimisation", _optimisation_sections(directory, table, out))
     done = table[table.status == "completed"]
     varying = _varying_parameters(table)
-    sections = [f"<h1>Study {html.escape(directory.name)}</h1>", _table_html(table, varying)]
+    sections = [f"<h1>Study {html.escape(directory.name)}</h1>", _table_html(table, ("case", *varying))]
 
     if not done.empty:
         names = _labels(done, varying)
@@ -75,23 +79,99 @@ def build_report(directory: Path) -> Path:
 
         panels = []
         for _, row in done.iterrows():
-            for kind in ("velocity", "pressure"):
+            for kind in ("velocity", "pressure", "static"):
                 source = directory / "cases" / row.case / "pictures" / f"{kind}.png"
                 if source.is_file():
                     target = out / f"{row.case}_{kind}.png"
                     shutil.copyfile(source, target)
                     panels.append(f'<img src="{target.name}" alt="{kind} {row.case}" width="320">')
         if panels:
-            sections.append("<h2>Velocity and pressure</h2><div>" + "".join(panels) + "</div>")
+            sections.append("<h2>Velocity, pressure and static zones</h2><div>" + "".join(panels) + "</div>")
 
+    return _page(out, "pysilo study", sections)
+
+
+def _page(out: Path, title: str, sections: list[str]) -> Path:
     page = out / "index.html"
     page.write_text(
-        "<!doctype html><html><head><meta charset='utf-8'><title>pysilo study</title>"
+        f"<!doctype html><html><head><meta charset='utf-8'><title>{title}</title>"
         "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
         "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}"
         "</style></head><body>" + "\n".join(sections) + "</body></html>\n"
     )
     return page
+
+
+def _optimisation_sections(directory: Path, table: pd.DataFrame, out: Path) -> list[str]:
+    """Every trial on the Q / static-fraction plane with the best designs (or
+    the Pareto front), the best so far against the trials, each parameter's
+    importance, and the best designs' pictures beside the no-insert silo's."""
+    optimisation = optimise.load_optimisation(directory / "optimisation.yaml")
+    goal = optimisation.goal
+    keys = [d.key for d in optimisation.space]
+    sections = [
+        f"<h1>Optimisation {html.escape(optimisation.name)}</h1>",
+        _table_html(table, ("trial", *keys, "state", "Q_ratio", "feasible")),
+    ]
+    reference = table[table.trial < 0]
+    trials = table[(table.trial >= 0) & (table.status == "completed")]
+    best = optimise.best(table, goal)
+    if trials.empty or reference.empty or reference.iloc[0].status != "completed":
+        return sections
+    q_reference = float(reference.iloc[0].Q)
+    objective = goal.minimise
+
+    fig = Figure(figsize=(5.5, 4.5))
+    ax = fig.subplots()
+    shown = ax.scatter(trials.Q, trials[objective], c=trials.trial, cmap="viridis", zorder=3, label="trials")
+    fig.colorbar(shown, ax=ax, label="trial")
+    ax.scatter([q_reference], [reference.iloc[0][objective]], marker="*", s=150, color="k", label="no insert")
+    if goal.min_flow_ratio is not None:
+        kept = f"Q = {goal.min_flow_ratio:g} Q_empty"
+        ax.axvline(goal.min_flow_ratio * q_reference, color="grey", ls="--", label=kept)
+    if not best.empty:
+        line = "-" if goal.pareto else "none"
+        ax.plot(best.Q, best[objective], marker="o", ms=12, mfc="none", color="crimson", ls=line, label="best")
+    ax.set_xlabel("Q / sqrt(g d^3)")
+    ax.set_ylabel(objective.replace("_", " "))
+    ax.legend(fontsize=8)
+    what = "the Pareto front" if goal.pareto else "the best feasible designs"
+    sections.append(_figure(fig, out / "trials.png", f"Every trial on the Q / {objective} plane, with {what}"))
+
+    if not goal.pareto:
+        ordered = table[table.trial >= 0].sort_values("trial")
+        values = np.where(ordered.feasible.astype(bool), ordered[objective].astype(float), np.nan)
+        running = np.fmin.accumulate(np.where(np.isnan(values), np.inf, values))
+        fig = Figure(figsize=(5.5, 3.2))
+        ax = fig.subplots()
+        ax.step(ordered.trial, np.where(np.isinf(running), np.nan, running), where="post")
+        ax.axvline(optimisation.startup - 0.5, color="grey", ls=":", label="end of the random start")
+        ax.set_xlabel("trial")
+        ax.set_ylabel(f"best feasible {objective.replace('_', ' ')}")
+        ax.legend(fontsize=8)
+        sections.append(_figure(fig, out / "best_so_far.png", "The best feasible design so far, against the trials"))
+
+    weights = optimise.importances(optimisation, directory)
+    if weights:
+        fig = Figure(figsize=(5, 2.5))
+        ax = fig.subplots()
+        ax.barh(list(weights), list(weights.values()), color="steelblue")
+        ax.set_xlabel(f"importance for {objective.replace('_', ' ')}")
+        sections.append(_figure(fig, out / "importance.png", "Each parameter's importance (PED-ANOVA)"))
+
+    panels = []
+    folders = [("no insert", directory / optimise.REFERENCE)]
+    folders += [(f"trial {int(row.trial)}", directory / "trials" / row.case) for _, row in best.head(3).iterrows()]
+    for label, folder in folders:
+        for kind in ("velocity", "static"):
+            source = folder / "pictures" / f"{kind}.png"
+            if source.is_file():
+                target = out / f"{folder.name}_{kind}.png"
+                shutil.copyfile(source, target)
+                panels.append(f'<img src="{target.name}" alt="{kind}, {html.escape(label)}" width="320">')
+    if panels:
+        sections.append("<h2>The best designs beside the no-insert silo</h2><div>" + "".join(panels) + "</div>")
+    return sections
 
 
 def _edges(centres: np.ndarray) -> np.ndarray:
@@ -144,11 +224,26 @@ def _against_base(done: pd.DataFrame, others: list[str], out: Path) -> list[str]
         sections.append(
             _figure(fig, out / f"extensions_{column}.png", f"{title} of each extension against the base model")
         )
+    per_case = extensions.ratios(done, keys)
+    if not per_case.empty:
+        summary = extensions.spread(per_case, keys)
+        per_case.to_csv(out / "extension_ratios.csv", index=False)
+        summary.to_csv(out / "extension_spread.csv", index=False)
+        (out / "extensions.md").write_text(extensions.markdown(per_case, summary, keys))
+        sections.append(
+            "<h2>Each extension against the base model</h2><p>Q / Q_base per case with its uncertainty "
+            "from both fits, and the change of the static fractions; across cases, the ratio's mean and "
+            "spread, and the case furthest from the rest: its distance from their mean in its combined "
+            f"uncertainty (the pattern holds below {extensions.OUTLIER_SCORE:g}). Also in "
+            "extension_ratios.csv, extension_spread.csv and extensions.md.</p>"
+            + per_case.to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="")
+            + summary.to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="")
+        )
     return sections
 
 
-def _table_html(table: pd.DataFrame, varying: list[str]) -> str:
-    columns = shown_columns(table, first=("case", *varying))
+def _table_html(table: pd.DataFrame, first: tuple[str, ...]) -> str:
+    columns = shown_columns(table, first=first)
     body = table[columns].to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="")
     return (
         "<h2>Cases</h2><p>Cost: wall time (s), time steps and cells of each run. "

@@ -93,7 +93,7 @@ class Study:
         for parameters in self.parameter_sets():
             data = copy.deepcopy(self.base)
             for key, value in parameters.items():
-                _set_dotted(data, key, value)
+                set_dotted(data, key, value)
             config_module.from_mapping(data)  # every case is valid before any runs
             specs.append(CaseSpec(_case_id(parameters), parameters, data))
         ids = [s.id for s in specs]
@@ -130,7 +130,7 @@ def load_study(name_or_path: str, overrides: Mapping[str, Any] | None = None) ->
             raise config_module.ConfigError(f"study file {path}: cases must be a non-empty list")
         study = Study(data.get("name", path.stem), data.get("base", {}), grid, explicit)
     for key, value in (overrides or {}).items():
-        _set_dotted(study.base, key, value)
+        set_dotted(study.base, key, value)
     return study
 
 
@@ -163,7 +163,7 @@ def run_one(spec: CaseSpec, folder: Path, ranks: int = 1) -> dict[str, Any]:
     """Run (or resume) one case of a study; its outcome is written beside it."""
     folder = Path(folder)
     if results_module.has_results(folder):
-        return _row(spec, results_module.load(folder))
+        return case_row(spec, results_module.load(folder))
     failed = folder / "failed.json"
     failed.unlink(missing_ok=True)
     try:
@@ -178,7 +178,7 @@ def run_one(spec: CaseSpec, folder: Path, ranks: int = 1) -> dict[str, Any]:
         )
         if silo.interrupted:
             raise KeyboardInterrupt
-        return _row(spec, silo.results)
+        return case_row(spec, silo.results)
     except KeyboardInterrupt:
         raise
     except Exception as exc:  # recorded, and the sweep carries on
@@ -243,17 +243,18 @@ def _run_on_dask(scheduler: Any, specs: list[CaseSpec], folders: list[Path], ran
 
 def collect(study: Study, directory: Path) -> pd.DataFrame:
     """The study's table, one row per case, from the cases' own result files."""
-    rows = []
-    for spec in study.cases():
-        folder = Path(directory) / "cases" / spec.id
-        if results_module.has_results(folder):
-            rows.append(_row(spec, results_module.load(folder)))
-        elif (folder / "failed.json").is_file():
-            reason = json.loads((folder / "failed.json").read_text())["reason"]
-            rows.append({"case": spec.id, **spec.parameters, "status": "failed", "reason": reason})
-        else:
-            rows.append({"case": spec.id, **spec.parameters, "status": "pending"})
-    return pd.DataFrame(rows)
+    return pd.DataFrame([outcome_row(spec, Path(directory) / "cases" / spec.id) for spec in study.cases()])
+
+
+def outcome_row(spec: CaseSpec, folder: Path) -> dict[str, Any]:
+    """The table row of a case from its folder: completed, failed (with the
+    reason) or pending."""
+    if results_module.has_results(folder):
+        return case_row(spec, results_module.load(folder))
+    if (folder / "failed.json").is_file():
+        reason = json.loads((folder / "failed.json").read_text())["reason"]
+        return {"case": spec.id, **spec.parameters, "status": "failed", "reason": reason}
+    return {"case": spec.id, **spec.parameters, "status": "pending"}
 
 
 def write_table(study: Study, directory: Path) -> pd.DataFrame:
@@ -263,7 +264,7 @@ def write_table(study: Study, directory: Path) -> pd.DataFrame:
     return table
 
 
-def _row(spec: CaseSpec, results: Results) -> dict[str, Any]:
+def case_row(spec: CaseSpec, results: Results) -> dict[str, Any]:
     q, s, cost, config = results.flow_rate, results.static_fraction, results.cost, results.config
     return {
         "case": spec.id,
@@ -308,7 +309,7 @@ def _dt_error(config: config_module.RunConfig) -> float | None:
     )
 
 
-def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:
+def set_dotted(data: dict[str, Any], key: str, value: Any) -> None:
     parts = key.split(".")
     if len(parts) != 2:
         raise config_module.ConfigError(f"grid key {key!r} must be section.name, e.g. insert.shape")

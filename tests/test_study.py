@@ -54,7 +54,7 @@ def test_tiny_sweep_records_its_failure_and_carries_on(tmp_path, foam_env):
     text = page.read_text()
     for figure in ("flow_rate.png", "static_fraction.png"):
         assert figure in text and (page.parent / figure).stat().st_size > 5000
-    assert text.count("_velocity.png") == 2 and text.count("_pressure.png") == 2
+    assert all(text.count(f"_{kind}.png") == 2 for kind in ("velocity", "pressure", "static"))
     assert "failed" in text and "wall_time" in text
 
 
@@ -183,6 +183,40 @@ def test_report_sets_each_extension_against_the_base_model(tmp_path):
     for figure in ("extensions_Q.png", "extensions_static_fraction.png"):
         assert figure in page and (tmp_path / "report" / figure).stat().st_size > 5000
     assert "<th>insert.shape</th>" in page and "<th>run.model</th>" in page
+    # Q 15, 16, 17 against 20, 21, 22: ratios 0.75, 0.7619, 0.7727
+    ratios = pd.read_csv(tmp_path / "report" / "extension_ratios.csv")
+    assert ratios.Q_ratio.to_numpy() == pytest.approx([15 / 20, 16 / 21, 17 / 22], rel=1e-12)
+    assert ratios.Q_ratio_uncertainty.iloc[0] == pytest.approx(0.75 * (0.1**2 / 15**2 + 0.1**2 / 20**2) ** 0.5)
+    assert ratios.static_rest_change.to_numpy() == pytest.approx([0.0] * 3)
+    assert "| diamond | nonlocal | 16.000 | 21.000 | 0.7619 +- " in (tmp_path / "report" / "extensions.md").read_text()
+
+
+def ratio_cases(ratios: list[float], uncertainty: float) -> pd.DataFrame:
+    """Base and nonlocal rows whose Q ratios are `ratios`, each Q known to `uncertainty`."""
+    rows = []
+    for i, r in enumerate(ratios):
+        for model, q in (("base", 30.0), ("nonlocal", 30.0 * r)):
+            rows.append(
+                completed_row(
+                    case=f"s{i}-{model}", model=model, Q=q, Q_uncertainty=uncertainty, **{"insert.shape": f"s{i}"}
+                )
+            )
+    return pd.DataFrame(rows)
+
+
+def test_extension_spread_finds_the_case_that_breaks_the_pattern():
+    from pysilo import extensions
+
+    keys = ["insert.shape"]
+    # five ratios agreeing to 0.001 and one 0.02 off, each ratio known to about 0.001
+    spread_out = [0.500, 0.501, 0.499, 0.500, 0.520, 0.5005]
+    per_case = extensions.ratios(ratio_cases(spread_out, 0.03), keys)
+    summary = extensions.spread(per_case, keys).iloc[0]
+    assert summary.cases == 6 and summary.Q_ratio_mean == pytest.approx(0.50342, abs=1e-5)
+    assert summary.furthest == "s4" and summary.furthest_score > 10 and not summary.pattern_holds
+    # the same spread with ten times the uncertainty: no case stands out
+    summary = extensions.spread(extensions.ratios(ratio_cases(spread_out, 0.9), keys), keys)
+    assert summary.iloc[0].pattern_holds and summary.iloc[0].furthest_score < 3
 
 
 def test_report_maps_each_model_of_the_size_study(tmp_path):
