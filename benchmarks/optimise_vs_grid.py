@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+"""The insert optimiser against a grid over the same ranges.
+
+The reference silo (default mesh, automatic stop) with the diamond: insert
+width 5 to 30 and gap (its lowest point above the base) 2.34375 to 60.
+1. A 5 x 5 grid study over those ranges (`pysilo study`).
+2. `pysilo optimise` over the same space with --trials designs (default 12):
+   least static fraction at Q >= 0.95 of the no-insert silo's Q.
+Prints each one's best feasible design (the grid's judged against the
+optimiser's own no-insert run), the sum of their cases' wall times and
+their own wall times.
+
+    .venv/bin/python benchmarks/optimise_vs_grid.py [--model base] [--jobs 2] [--dir runs/bench-optimise]
+
+Both resume: finished cases in --dir are reused.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from pysilo import optimise  # noqa: E402
+from pysilo import study as study_module  # noqa: E402
+
+WIDTHS = (5.0, 30.0)
+GAPS = (2.34375, 60.0)
+KEPT = 0.95
+
+
+def base(model: str) -> dict:
+    run = {"model": model} if model == "base" else {"model": model, "spin_up": study_module.SPIN_UP}
+    return {"insert": {"shape": "diamond", "top": None}, "run": run}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--model", default="base")
+    parser.add_argument("--trials", type=int, default=12)
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--dir", default="runs/bench-optimise")
+    args = parser.parse_args()
+    root = Path(args.dir) / args.model
+    root.mkdir(parents=True, exist_ok=True)
+    columns = ["insert.width", "insert.gap", "Q", "Q_uncertainty", "static_fraction", "wall_time"]
+
+    file = root / "optimise.yaml"
+    file.write_text(
+        yaml.safe_dump(
+            {
+                "name": f"diamond-{args.model}",
+                "base": base(args.model),
+                "space": {"insert.width": list(WIDTHS), "insert.gap": list(GAPS)},
+                "goal": {"minimise": "static_fraction", "min_flow_ratio": KEPT},
+                "trials": args.trials,
+                "seed": args.seed,
+            }
+        )
+    )
+    optimisation = optimise.load_optimisation(file)
+    start = time.perf_counter()
+    found = optimise.run_optimisation(optimisation, root / "optimise", jobs=args.jobs)
+    optimiser_wall = time.perf_counter() - start
+    q_empty = float(found[found.trial < 0].iloc[0].Q)
+
+    grid = study_module.Study(
+        f"grid-{args.model}",
+        base(args.model),
+        {"insert.width": list(np.linspace(*WIDTHS, 5)), "insert.gap": list(np.linspace(*GAPS, 5))},
+    )
+    start = time.perf_counter()
+    table = study_module.run_study(grid, root / "grid", jobs=args.jobs)
+    grid_wall = time.perf_counter() - start
+    done = table[table.status == "completed"].copy()
+    done["Q_ratio"] = done.Q / q_empty
+    done["feasible"] = done.Q_ratio >= KEPT
+
+    print(f"no-insert Q {q_empty:.3f}; kept: Q >= {KEPT} of it = {KEPT * q_empty:.3f}")
+    print("\ngrid (5 x 5):")
+    print(done[[*columns, "Q_ratio", "feasible"]].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    trials = found[found.trial >= 0]
+    print(f"\noptimiser ({args.trials} designs, seed {args.seed}):")
+    shown = ["trial", "status", *columns, "Q_ratio", "feasible"]
+    print(trials[[c for c in shown if c in trials]].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+
+    grid_best = done[done.feasible].sort_values("static_fraction").head(1)
+    optimiser_best = optimise.best(found, optimisation.goal, count=1)
+    for name, best in (("grid", grid_best), ("optimiser", optimiser_best)):
+        if best.empty:
+            print(f"{name}: no feasible design")
+            continue
+        row = best.iloc[0]
+        print(
+            f"{name} best: width {row['insert.width']:.3f}, gap {row['insert.gap']:.3f}: "
+            f"static fraction {row.static_fraction:.5f}, Q {row.Q:.3f} +- {row.Q_uncertainty:.3f} "
+            f"({row.Q_ratio:.4f} of the no-insert Q)"
+        )
+    grid_cases = float(done.wall_time.sum())
+    optimiser_cases = float(found[found.status == "completed"].wall_time.sum())
+    print(
+        f"wall time: grid {grid_wall:.0f} s ({len(done)} cases, their own {grid_cases:.0f} s); "
+        f"optimiser {optimiser_wall:.0f} s ({len(trials)} trials and the no-insert run, their own "
+        f"{optimiser_cases:.0f} s): {optimiser_cases / max(grid_cases, 1e-9):.2f} of the grid's"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
