@@ -79,9 +79,28 @@ def spread(per_case: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
     return result
 
 
-def markdown(per_case: pd.DataFrame, summary: pd.DataFrame, keys: list[str]) -> str:
-    """The two tables as Markdown, for docs/."""
+def _percent(value: float) -> str:
+    return "" if value is None or not np.isfinite(value) else f"{100 * value:+.2f}%"
+
+
+def markdown(done: pd.DataFrame, per_case: pd.DataFrame, summary: pd.DataFrame, keys: list[str]) -> str:
+    """The cases, the ratios and their spread as Markdown tables, for docs/."""
     lines = [
+        "| " + " | ".join(keys) + " | model | Q | +- | dt error | mesh error | static | above insert"
+        " | elsewhere | wall time | steps | cells |",
+        "|" + "---|" * (len(keys) + 11),
+    ]
+    for _, row in done.sort_values([*keys, "model"]).iterrows():
+        lines.append(
+            "| "
+            + " | ".join(str(row[k]) for k in keys)
+            + f" | {row.model} | {row.Q:.3f} | {row.Q_uncertainty:.3f}"
+            + f" | {_percent(row.get('Q_dt_error'))} | {_percent(row.get('Q_mesh_error'))}"
+            + f" | {row.static_fraction:.4f} | {row.static_above_insert:.4f} | {row.static_rest:.4f}"
+            + f" | {row.wall_time:.0f} s | {row.steps:.0f} | {row.cells:.0f} |"
+        )
+    lines += [
+        "",
         "| " + " | ".join(keys) + " | model | Q | Q base | Q / Q base | static above, change | elsewhere, change |",
         "|" + "---|" * (len(keys) + 6),
     ]

@@ -229,7 +229,7 @@ def _against_base(done: pd.DataFrame, others: list[str], out: Path) -> list[str]
         summary = extensions.spread(per_case, keys)
         per_case.to_csv(out / "extension_ratios.csv", index=False)
         summary.to_csv(out / "extension_spread.csv", index=False)
-        (out / "extensions.md").write_text(extensions.markdown(per_case, summary, keys))
+        (out / "extensions.md").write_text(extensions.markdown(done, per_case, summary, keys))
         sections.append(
             "<h2>Each extension against the base model</h2><p>Q / Q_base per case with its uncertainty "
             "from both fits, and the change of the static fractions; across cases, the ratio's mean and "
