@@ -77,16 +77,8 @@ def build_report(directory: Path) -> Path:
                         _figure(fig, out / f"map_{column}{suffix}.png", f"{title} over insert width and height{which}")
                     )
 
-        panels = []
-        for _, row in done.iterrows():
-            for kind in ("velocity", "pressure", "static"):
-                source = directory / "cases" / row.case / "pictures" / f"{kind}.png"
-                if source.is_file():
-                    target = out / f"{row.case}_{kind}.png"
-                    shutil.copyfile(source, target)
-                    panels.append(f'<img src="{target.name}" alt="{kind} {row.case}" width="320">')
-        if panels:
-            sections.append("<h2>Velocity, pressure and static zones</h2><div>" + "".join(panels) + "</div>")
+        cases = [(row.case, directory / "cases" / row.case) for _, row in done.iterrows()]
+        sections.append(_gallery(cases, ("velocity", "pressure", "static"), out, "Velocity, pressure and static zones"))
 
     return _page(out, "pysilo study", sections)
 
@@ -159,19 +151,23 @@ def _optimisation_sections(directory: Path, table: pd.DataFrame, out: Path) -> l
         ax.set_xlabel(f"importance for {objective.replace('_', ' ')}")
         sections.append(_figure(fig, out / "importance.png", "Each parameter's importance (PED-ANOVA)"))
 
-    panels = []
     folders = [("no insert", directory / optimise.REFERENCE)]
     folders += [(f"trial {int(row.trial)}", directory / "trials" / row.case) for _, row in best.head(3).iterrows()]
-    for label, folder in folders:
-        for kind in ("velocity", "static"):
+    sections.append(_gallery(folders, ("velocity", "static"), out, "The best designs beside the no-insert silo"))
+    return sections
+
+
+def _gallery(cases: list[tuple[str, Path]], kinds: tuple[str, ...], out: Path, title: str) -> str:
+    """The cases' pictures (label, case folder), copied beside the page; empty without any."""
+    panels = []
+    for label, folder in cases:
+        for kind in kinds:
             source = folder / "pictures" / f"{kind}.png"
             if source.is_file():
                 target = out / f"{folder.name}_{kind}.png"
                 shutil.copyfile(source, target)
-                panels.append(f'<img src="{target.name}" alt="{kind}, {html.escape(label)}" width="320">')
-    if panels:
-        sections.append("<h2>The best designs beside the no-insert silo</h2><div>" + "".join(panels) + "</div>")
-    return sections
+                panels.append(f'<img src="{target.name}" alt="{kind}, {html.escape(str(label))}" width="320">')
+    return f"<h2>{html.escape(title)}</h2><div>" + "".join(panels) + "</div>" if panels else ""
 
 
 def _edges(centres: np.ndarray) -> np.ndarray:

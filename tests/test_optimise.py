@@ -159,20 +159,15 @@ SMALL_RUN = {
 }
 
 
-def test_killed_optimisation_resumes_without_a_trial_lost_or_repeated(tmp_path, foam_env):
+def write_real(tmp_path: Path, **fields) -> Path:
+    """An optimisation of the narrow silo's short runs."""
     path = tmp_path / "real.yaml"
-    path.write_text(
-        yaml.safe_dump(
-            {
-                "name": "real",
-                "base": SMALL_RUN,
-                "space": {"insert.gap": [8.0, 30.0]},
-                "goal": "pareto",
-                "trials": 2,
-                "seed": 3,
-            }
-        )
-    )
+    path.write_text(yaml.safe_dump({"name": "real", "base": SMALL_RUN, "seed": 3, **fields}))
+    return path
+
+
+def test_killed_optimisation_resumes_without_a_trial_lost_or_repeated(tmp_path, foam_env):
+    path = write_real(tmp_path, space={"insert.gap": [8.0, 30.0]}, goal="pareto", trials=2)
     directory = tmp_path / "opt"
     command = [sys.executable, "-m", "pysilo", "optimise", str(path), "--dir", str(directory), "--jobs", "1"]
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
@@ -200,19 +195,12 @@ def test_killed_optimisation_resumes_without_a_trial_lost_or_repeated(tmp_path, 
 
 @pytest.mark.slow
 def test_small_real_optimisation_beats_its_random_start(tmp_path, foam_env):
-    path = tmp_path / "real.yaml"
-    path.write_text(
-        yaml.safe_dump(
-            {
-                "name": "real",
-                "base": SMALL_RUN,
-                "space": {"insert.width": [4.0, 24.0], "insert.gap": [4.0, 30.0]},
-                "goal": {"minimise": "static_fraction", "min_flow_ratio": 0.9},
-                "trials": 9,
-                "startup_trials": 4,
-                "seed": 3,
-            }
-        )
+    path = write_real(
+        tmp_path,
+        space={"insert.width": [4.0, 24.0], "insert.gap": [4.0, 30.0]},
+        goal={"minimise": "static_fraction", "min_flow_ratio": 0.9},
+        trials=9,
+        startup_trials=4,
     )
     optimisation = optimise.load_optimisation(path)
     table = optimise.run_optimisation(optimisation, tmp_path / "opt", jobs=2)
