@@ -258,7 +258,10 @@ def _optuna_study(optimisation: Optimisation, directory: Path):
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     goal = optimisation.goal
-    sampler = optuna.samplers.TPESampler(seed=optimisation.seed, n_startup_trials=optimisation.startup)
+    # constant_liar: designs asked for while others run keep away from them
+    sampler = optuna.samplers.TPESampler(
+        seed=optimisation.seed, n_startup_trials=optimisation.startup, constant_liar=True
+    )
     return optuna.create_study(
         study_name=optimisation.name,
         storage=JournalStorage(JournalFileBackend(str(directory / JOURNAL))),
