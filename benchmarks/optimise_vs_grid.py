@@ -103,13 +103,21 @@ def main() -> int:
             f"static fraction {row.static_fraction:.5f}, Q {row.Q:.3f} +- {row.Q_uncertainty:.3f} "
             f"({row.Q_ratio:.4f} of the no-insert Q)"
         )
-    grid_cases = float(done.wall_time.sum())
-    optimiser_cases = float(found[found.status == "completed"].wall_time.sum())
+    # the grid needs the no-insert run too, to judge which of its points keep the flow
+    reference_wall = float(found[found.trial < 0].wall_time.sum())
+    grid_cases = float(done.wall_time.sum()) + reference_wall
     print(
-        f"wall time: grid {grid_wall:.0f} s ({len(done)} cases, their own {grid_cases:.0f} s); "
-        f"optimiser {optimiser_wall:.0f} s ({len(trials)} trials and the no-insert run, their own "
-        f"{optimiser_cases:.0f} s): {optimiser_cases / max(grid_cases, 1e-9):.2f} of the grid's"
+        f"wall time: grid {grid_wall:.0f} s ({len(done)} cases, with the no-insert run their own "
+        f"{grid_cases:.0f} s); optimiser {optimiser_wall:.0f} s"
     )
+    print("the optimiser after n trials: best feasible static fraction, its cases' wall time (with the no-insert run)")
+    ordered = trials.sort_values("trial")
+    for n in range(1, len(ordered) + 1):
+        first = ordered.head(n)
+        feasible = first[first.feasible.astype(bool)]
+        best = feasible.static_fraction.min() if not feasible.empty else float("nan")
+        wall = float(first.wall_time.fillna(0).sum()) + reference_wall
+        print(f"  {n:2d}: {best:.5f}  {wall:6.0f} s = {wall / grid_cases:.2f} of the grid's")
     return 0
 
 
