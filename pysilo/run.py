@@ -74,6 +74,20 @@ class DivergenceLimits:
     stopped as hung."""
 
 
+#: A step this far below the case's maxDeltaT has collapsed: a dilatant case
+#: was seen to run on at 2e-7 (max dt 0.005) without ever reaching 1e-7,
+#: while the steps of a sound run stay within about 1e-2 of maxDeltaT
+COLLAPSE_RATIO = 1e-4
+
+
+def limits_for(case: Path) -> DivergenceLimits:
+    """The default limits, the collapse's taken relative to the case's maxDeltaT."""
+    text = (Path(case) / "system" / "controlDict").read_text()
+    found = re.search(r"^maxDeltaT\s+([^;]+);", text, re.M)
+    floor = DivergenceLimits().min_delta_t
+    return DivergenceLimits(min_delta_t=max(floor, COLLAPSE_RATIO * float(found.group(1))) if found else floor)
+
+
 def has_results(case: Path) -> bool:
     return any(float(t) > 0 for t in times(case))
 
@@ -95,13 +109,14 @@ def run_case(
     ranks: int = 1,
     resume: bool = False,
     progress: bool = True,
-    limits: DivergenceLimits = DivergenceLimits(),
+    limits: DivergenceLimits | None = None,
     stop_after: float | None = None,
     solver: str = "granularInterFoam",
     stop_when: Callable[[float], bool] | None = None,
 ) -> RunRecord:
     """Run `solver` in `case` to its endTime; `stop_after` (wall seconds)
-    interrupts it as Ctrl-C would (for tests and time-boxed runs).
+    interrupts it as Ctrl-C would (for tests and time-boxed runs); `limits`
+    are the divergence watch's (default: limits_for(case)).
 
     `stop_when(t)` is asked at every time step; when it answers True the
     solver writes its current time and stops, and the run counts as
@@ -116,6 +131,7 @@ def run_case(
         )
     start = float(prepare_resume(case)) if resume else 0.0
     end = _end_time(case)
+    limits = limits or limits_for(case)
     env = {**foam.environment().variables(), "PWD": str(case.resolve())}
     if ranks > 1:
         _decompose(case, ranks, resume)

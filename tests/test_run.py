@@ -36,6 +36,18 @@ def test_healthy_lines_pass(line):
     assert _diagnose(line, LIMITS) is None
 
 
+def test_collapse_is_judged_against_the_case_max_delta_t(tmp_path):
+    # a dilatant case (max dt 0.005) ran on at 1.7e-7 without reaching 1e-7
+    (tmp_path / "system").mkdir()
+    (tmp_path / "system" / "controlDict").write_text("endTime 80;\nmaxDeltaT       0.005;\n")
+    limits = run.limits_for(tmp_path)
+    assert limits.min_delta_t == pytest.approx(5e-7)
+    assert "time step collapsed to 1.73e-07" in _diagnose("deltaT = 1.73e-07\n", limits)
+    assert _diagnose("deltaT = 1e-05\n", limits) is None
+    (tmp_path / "system" / "controlDict").write_text("endTime 80;\n")
+    assert run.limits_for(tmp_path).min_delta_t == DivergenceLimits().min_delta_t
+
+
 SMALL = {
     "silo": dict(NARROW_SILO),
     "insert": {"shape": "square", "top": 35.0},
