@@ -48,23 +48,6 @@
 
         p_rghEqn.solve(mesh.solver(p_rgh.select(pimple.finalInnerIter())));
 
-        // granular: solved again, at most twice, where that pressure would
-        // take the packing out of its bounds (pseudoDilatancy.H)
-        for
-        (
-            label pass = 0;
-            pass < 2 && dilatancy.active()
-         && dilatancy.limitDilatation(p_rgh, rho*gh);
-            ++pass
-        )
-        {
-            p_rghEqn =
-                fvm::laplacian(rAUf, p_rgh) - fvc::div(phiHbyA)
-              + dilatancy.dilatation(p_rgh, rho*gh);
-            p_rghEqn.setReference(pRefCell, getRefCellValue(p_rgh, pRefCell));
-            p_rghEqn.solve(mesh.solver(p_rgh.select(pimple.finalInnerIter())));
-        }
-
         if (pimple.finalNonOrthogonalIter())
         {
             phi = phiHbyA - p_rghEqn.flux();

@@ -295,50 +295,6 @@ Foam::tmp<Foam::fvScalarMatrix> Foam::granular::pseudoDilatancy::dilatation
 }
 
 
-bool Foam::granular::pseudoDilatancy::limitDilatation
-(
-    const volScalarField& p_rgh,
-    const volScalarField& rhoGh
-)
-{
-    const scalar deltaT = U_.mesh().time().deltaTValue();
-    const scalar rhoAir = mixture_.rho2().value();
-    const scalar rhoMin = rhoAir + phiMin_*(rhoS_.value() - rhoAir);
-    const scalar rhoMax = rhoAir + phiMax_*(rhoS_.value() - rhoAir);
-
-    // The next step carries rho_1 with this step's flux: in a full cell
-    // rho_1/(1 + dt s), so s between rho_1/rhoMin - 1 and rho_1/rhoMax - 1
-    // (over dt) keeps it within the bounds
-    const scalarField& rho1 = rho1_().primitiveField();
-    const scalarField& pStar = pStar_().primitiveField();
-    scalarField& s = dilatation_().primitiveFieldRef();
-    scalarField& dSdp = dilatationPressureDerivative_().primitiveFieldRef();
-    label fixed = 0;
-
-    forAll(s, celli)
-    {
-        if (dSdp[celli] == 0)
-        {
-            continue;
-        }
-
-        const scalar p = p_rgh[celli] + rhoGh[celli];
-        const scalar linear = s[celli] + dSdp[celli]*(p - pStar[celli]);
-        const scalar packedMost = (rho1[celli]/rhoMax - 1)/deltaT;
-        const scalar thinnedMost = (rho1[celli]/rhoMin - 1)/deltaT;
-
-        if (linear < packedMost || linear > thinnedMost)
-        {
-            s[celli] = min(max(linear, packedMost), thinnedMost);
-            dSdp[celli] = 0;
-            ++fixed;
-        }
-    }
-
-    return returnReduce(fixed, sumOp<label>()) > 0;
-}
-
-
 void Foam::granular::pseudoDilatancy::mixtureDensity
 (
     volScalarField& rho

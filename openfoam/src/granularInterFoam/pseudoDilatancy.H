@@ -187,18 +187,6 @@ public:
             const volScalarField& rhoGh
         ) const;
 
-        //- Where the pressure just solved for makes the linearised
-        //  dilatation pack the grains past phi_max (or thin them below
-        //  phi_min) within the step, fix it at that bound, independent of
-        //  p: the tangent of phi(I(p)), steep where p is small, overshoots
-        //  phi_max when p rises. True if any cell was fixed (on any
-        //  processor): the pressure is then to be solved again.
-        bool limitDilatation
-        (
-            const volScalarField& p_rgh,
-            const volScalarField& rhoGh
-        );
-
         //- rho made with the grains' density rho_1 (read on restart);
         //  unchanged when off
         void mixtureDensity(volScalarField& rho) const;
