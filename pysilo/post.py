@@ -218,7 +218,9 @@ def contour_plots(case: Path, config: RunConfig, time: str, out_dir: Path) -> li
         # the static map is two-valued: one contour at its middle
         levels = [0.0, 0.5, 1.0] if name == "static" else 40
         shown = ax.tricontourf(tri, values, levels=levels, cmap=cmap)
-        fig.colorbar(shown, ax=ax, label=label)
+        bar = fig.colorbar(shown, ax=ax, label=label)
+        if name == "static":
+            bar.set_ticks([0.25, 0.75], labels=["flowing", "static"])
         silo = config.scene.silo
         ax.plot([0, 0, silo.width, silo.width], [silo.height, 0, 0, silo.height], "k-", lw=1)
         o0, o1 = silo.orifice_span
