@@ -136,12 +136,22 @@ def switch_to_extension(case: Path, time: str) -> None:
         if not (case / "0.orig" / field.name).exists():
             shutil.copyfile(field, case / time / field.name)
     shutil.copyfile(source / "system" / "controlDict", case / "system" / "controlDict")
-    control = FoamFile(case / "system" / "controlDict")
-    end = float(control["endTime"])  # type: ignore[arg-type]
-    if end > float(time):
-        # writes count from the switch: end_time a written time too
-        control["writeInterval"] = _dividing(end - float(time), control["writeInterval"])
+    align_writes(case, float(time))
     (source / "switched").write_text(time + "\n")
+
+
+def align_writes(case: Path, start: float) -> None:
+    """A run continued from `start` writes at start + k writeInterval
+    (OpenFOAM counts run-time writes from the time it starts at) and sizes
+    its steps to land on those, not on endTime, which its last step then
+    passes: the interval is made to divide the rest of the run whole, so
+    that the run ends on endTime, written."""
+    control = FoamFile(Path(case) / "system" / "controlDict")
+    if control.get("writeControl") not in ("adjustable", "adjustableRunTime", "runTime"):
+        return
+    end = float(control["endTime"])  # type: ignore[arg-type]
+    if end > start:
+        control["writeInterval"] = _dividing(end - start, control["writeInterval"])
 
 
 def switch_time(case: Path) -> float | None:

@@ -130,6 +130,8 @@ def run_case(
             "pass resume=True (--resume) to continue or force (--force) to start again"
         )
     start = float(prepare_resume(case)) if resume else 0.0
+    if resume:
+        case_module.align_writes(case, start)
     end = _end_time(case)
     limits = limits or limits_for(case)
     env = {**foam.environment().variables(), "PWD": str(case.resolve())}

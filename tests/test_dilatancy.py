@@ -201,7 +201,11 @@ def test_interrupted_dilatant_run_resumes_where_it_stopped(tmp_path, foam_env):
     after = t1 > second.start_time
     difference = np.abs(np.interp(t1[after], t0, mass0) - mass1[after]).max()
     print(f"\nresumed from t = {second.start_time}: grain mass {difference / lost:.1e} of the mass out apart")
-    assert difference < 1e-6 * lost
+    # From a regular write the resumed run takes the straight run's steps
+    # (the same steps); from the time the interruption wrote, its steps
+    # land on writes counted from there, and the two differ by the step's
+    # own error (measured 1.3e-4). The jolt this guards against was 12%.
+    assert difference < 1e-3 * lost
 
 
 def test_packing_and_viscosity_see_one_inertial_number(tmp_path, foam_env):
