@@ -204,7 +204,7 @@ def test_interrupted_dilatant_run_resumes_where_it_stopped(tmp_path, foam_env):
     # From a regular write the resumed run takes the straight run's steps
     # (the same steps); from the time the interruption wrote, its steps
     # land on writes counted from there, and the two differ by the step's
-    # own error (measured 1.3e-4). The jolt this guards against was 12%.
+    # own error (measured 8.4e-5 and 1.3e-4). The jolt this guards against was 12%.
     assert difference < 1e-3 * lost
 
 
