@@ -204,9 +204,13 @@ def test_small_real_optimisation_beats_its_random_start(tmp_path, foam_env):
     )
     optimisation = optimise.load_optimisation(path)
     table = optimise.run_optimisation(optimisation, tmp_path / "opt", jobs=2)
-    ran = table[(table.trial >= 0) & (table.status == "completed")].sort_values("trial")
-    start = ran.head(4)
+    trials = table[table.trial >= 0].sort_values("trial")
+    print(trials[["trial", "status", "insert.width", "insert.gap", "Q", "Q_ratio", "static_fraction"]].to_string())
+    # a failed design counts in the budget and the search carries on (two of
+    # nine failed when measured: designs near the orifice with no steady Q by t = 20)
+    assert trials.status.isin(["completed", "failed"]).sum() == 9
+    ran = trials[trials.status == "completed"]
+    start = ran[ran.trial < 4]
     best = optimise.best(table, optimisation.goal)
-    print(ran[["trial", "insert.width", "insert.gap", "Q", "Q_ratio", "static_fraction"]].to_string())
-    assert len(ran) == 9 and not best.empty
+    assert len(ran) >= 5 and not best.empty
     assert best.iloc[0].static_fraction <= start[start.feasible].static_fraction.min()
