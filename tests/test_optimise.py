@@ -207,7 +207,7 @@ def test_small_real_optimisation_beats_its_random_start(tmp_path, foam_env):
     trials = table[table.trial >= 0].sort_values("trial")
     print(trials[["trial", "status", "insert.width", "insert.gap", "Q", "Q_ratio", "static_fraction"]].to_string())
     # a failed design counts in the budget and the search carries on (two of
-    # nine failed when measured: designs near the orifice with no steady Q by t = 20)
+    # nine failed when measured: low inserts by the orifice whose step collapsed)
     assert trials.status.isin(["completed", "failed"]).sum() == 9
     ran = trials[trials.status == "completed"]
     start = ran[ran.trial < 4]
