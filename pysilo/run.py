@@ -74,9 +74,9 @@ class DivergenceLimits:
     stopped as hung."""
 
 
-#: A step this far below the case's maxDeltaT has collapsed: a dilatant case
-#: was seen to run on at 2e-7 (max dt 0.005) without ever reaching 1e-7,
-#: while the steps of a sound run stay within about 1e-2 of maxDeltaT
+#: A step this far below the case's maxDeltaT has collapsed (at Co 0.5 it
+#: means speeds of order 1e4 dx/maxDeltaT): a dilatant case ran on at 2e-7
+#: (max dt 0.005) without ever reaching the absolute 1e-7
 COLLAPSE_RATIO = 1e-4
 
 
