@@ -82,13 +82,18 @@ class Optimisation:
         for key, value in parameters.items():
             study_module.set_dotted(data, key, value)
         config_module.from_mapping(data)
-        return CaseSpec(f"{number:04d}", dict(parameters), data)
+        return CaseSpec(trial_id(number), dict(parameters), data)
 
     def reference(self) -> CaseSpec:
         data = copy.deepcopy(self.base)
         data["insert"] = {"shape": "none"}
         config_module.from_mapping(data)
         return CaseSpec(REFERENCE, {"insert.shape": "none"}, data)
+
+
+def trial_id(number: int) -> str:
+    """A trial's case folder name under trials/."""
+    return f"{number:04d}"
 
 
 def load_optimisation(path: str | Path) -> Optimisation:
@@ -208,6 +213,7 @@ def run_optimisation(
             while slots > 0 and (leftover or ran + len(running) < optimisation.trials):
                 if leftover:
                     trial = leftover.pop(0)
+                    spec = optimisation.case(trial.params, trial.number)
                 else:
                     asked += 1
                     if asked > 20 * optimisation.trials:
@@ -217,7 +223,7 @@ def run_optimisation(
                         )
                     trial = study.ask(distributions)
                     try:
-                        optimisation.case(trial.params, trial.number)
+                        spec = optimisation.case(trial.params, trial.number)
                     except ConfigError as exc:
                         # refused by the geometry checks: nothing is meshed, and
                         # the sampler learns the region is infeasible
@@ -226,7 +232,6 @@ def run_optimisation(
                         trial.set_constraint("geometry", 1.0)
                         study.tell(trial, state=optuna.trial.TrialState.PRUNED)
                         continue
-                spec = optimisation.case(trial.params, trial.number)
                 running[submit(runner, spec, (directory / "trials" / spec.id).resolve(), ranks)] = trial
                 slots -= 1
             pending = list(running) + ([reference_future] if reference_future is not None else [])
@@ -332,29 +337,25 @@ def _save_file(optimisation: Optimisation, directory: Path) -> None:
         d.key: {"choices": list(d.choices)} if d.choices is not None else [d.low, d.high] for d in optimisation.space
     }
     goal = optimisation.goal
-    text = yaml.safe_dump(
-        {
-            "name": optimisation.name,
-            "base": optimisation.base,
-            "space": space,
-            "goal": {"minimise": goal.minimise, "min_flow_ratio": goal.min_flow_ratio, "pareto": goal.pareto},
-            "trials": optimisation.trials,
-            "seed": optimisation.seed,
-            "startup_trials": optimisation.startup,
-        },
-        sort_keys=False,
-    )
+    new = {
+        "name": optimisation.name,
+        "base": optimisation.base,
+        "space": space,
+        "goal": {"minimise": goal.minimise, "min_flow_ratio": goal.min_flow_ratio, "pareto": goal.pareto},
+        "trials": optimisation.trials,
+        "seed": optimisation.seed,
+        "startup_trials": optimisation.startup,
+    }
     saved = directory / "optimisation.yaml"
     if saved.is_file():
         old = yaml.safe_load(saved.read_text())
-        new = yaml.safe_load(text)
-        changed = sorted(k for k in new if k != "trials" and old.get(k) != new.get(k))
+        changed = sorted(k for k in new if k != "trials" and old.get(k) != new[k])
         if changed:
             raise ConfigError(
                 f"{directory} holds an optimisation with other {', '.join(changed)}: "
                 "resume it with its own file (only trials may grow), or use another --dir"
             )
-    saved.write_text(text)
+    saved.write_text(yaml.safe_dump(new, sort_keys=False))
 
 
 def is_optimisation(directory: Path) -> bool:
@@ -373,9 +374,9 @@ def collect(optimisation: Optimisation, directory: Path) -> pd.DataFrame:
     for trial in study.get_trials(deepcopy=False):
         row: dict[str, Any] = {"trial": trial.number, "state": trial.state.name, **trial.params}
         if trial.state == optuna.trial.TrialState.PRUNED:
-            row.update(case=f"{trial.number:04d}", status="pruned", reason=trial.user_attrs.get("reason"))
+            row.update(case=trial_id(trial.number), status="pruned", reason=trial.user_attrs.get("reason"))
         else:
-            spec = CaseSpec(f"{trial.number:04d}", dict(trial.params), {})
+            spec = CaseSpec(trial_id(trial.number), dict(trial.params), {})
             row.update(study_module.outcome_row(spec, directory / "trials" / spec.id))
         rows.append(row)
     table = pd.DataFrame(rows)
@@ -412,9 +413,9 @@ def best(table: pd.DataFrame, goal: Goal, count: int = 3) -> pd.DataFrame:
 
 
 def importances(optimisation: Optimisation, directory: Path) -> dict[str, float]:
-    """Each parameter's importance for the (first) objective, from the completed
-    trials (optuna's PED-ANOVA); empty with fewer than two parameters or too
-    few trials."""
+    """Each parameter's importance for the minimised static fraction (the
+    second objective of a Pareto search), from the completed trials (optuna's
+    PED-ANOVA); empty with fewer than two parameters or four trials."""
     import optuna
     from optuna.importance import PedAnovaImportanceEvaluator
 
