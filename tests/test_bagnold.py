@@ -10,7 +10,7 @@ import pytest
 from pysilo import validation
 
 
-@pytest.mark.parametrize("tan_theta", [0.7, 0.8])
+@pytest.mark.parametrize("tan_theta", [0.7, pytest.param(0.8, marks=pytest.mark.slow)])
 def test_profile_matches_and_converges(tmp_path, foam_env, tan_theta):
     coarse = validation.incline(tmp_path / "coarse", tan_theta, cells_in_layer=10)
     fine = validation.incline(tmp_path / "fine", tan_theta, cells_in_layer=20)

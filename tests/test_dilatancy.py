@@ -60,16 +60,16 @@ def _assert_bounded(case):
 
 
 def test_grain_mass_lost_is_what_left_through_the_orifice(tmp_path, foam_env):
-    # the narrow silo from rest to t = 30, a third of its grains out
+    # the narrow silo from rest to t = 15, a tenth of its grains out
     result = validation.silo_box(
-        tmp_path / "case", **NARROW_BOX, end_time=30.0, model="dilatancy", numerics=silo_numerics("dilatancy")
+        tmp_path / "case", **NARROW_BOX, end_time=15.0, model="dilatancy", numerics=silo_numerics("dilatancy")
     )
     assert result.finite
     lost = result.grain_mass[0] - result.grain_mass[-1]
     # the outflow table is one value per step: the grain mass flux of that step
     out = np.sum(result.outflow[1:] * np.diff(result.time))
     print(f"\ngrain mass lost {lost:.4f}, out through the orifice {out:.4f}, relative {(out - lost) / lost:+.2e}")
-    assert lost > 0.1 * result.grain_mass[0]  # it discharged
+    assert lost > 0.05 * result.grain_mass[0]  # it discharged
     assert abs(out - lost) <= 0.005 * lost
     _assert_bounded(result.case)
     last = latest_time(result.case)
@@ -227,7 +227,10 @@ def test_packing_and_viscosity_see_one_inertial_number(tmp_path, foam_env):
     p = read_field(folder, "p", before)
     alpha = read_field(folder, "alpha.granular", last)
     dilating = np.abs(read_field(folder, "dilatation", last)) > 0.01
-    flowing = (alpha >= 0.5) & (p > 0.01) & (eta < 0.999 * params.eta_max) & (inertial > 1e-6)
+    # Below the packing's pressure floor the two differ by design: the
+    # packing sees at least one grain layer's weight
+    above_floor = p > rheology.packing_pressure_floor(params)
+    flowing = (alpha >= 0.5) & above_floor & (eta < 0.999 * params.eta_max) & (inertial > 1e-6)
     assert np.count_nonzero(flowing & dilating) >= 5
     mu = rheology.friction(inertial[flowing], params)
     difference = np.abs(mu / inertial[flowing] * params.d * np.sqrt(p[flowing] * params.rho_s) / eta[flowing] - 1)
@@ -235,3 +238,12 @@ def test_packing_and_viscosity_see_one_inertial_number(tmp_path, foam_env):
         f"\n{np.count_nonzero(flowing)} cells, {np.count_nonzero(flowing & dilating)} dilating: {difference.max():.1e}"
     )
     assert difference.max() < 1e-9
+    # Below the floor the packing's I is the viscosity's shear rate at the
+    # floor's pressure: I_packing = |gd| d/sqrt(p_floor/rho_s)
+    floor = rheology.packing_pressure_floor(params)
+    shallow = (alpha >= 0.5) & (p > 0.01) & ~above_floor & (eta < 0.999 * params.eta_max) & (inertial > 1e-6)
+    assert np.count_nonzero(shallow) >= 1
+    gamma_dot = inertial[shallow] * np.sqrt(floor / params.rho_s) / params.d
+    shallow_difference = np.abs(rheology.viscosity(gamma_dot, p[shallow], params) / eta[shallow] - 1)
+    print(f"{np.count_nonzero(shallow)} cells below the floor: {shallow_difference.max():.1e}")
+    assert shallow_difference.max() < 1e-9

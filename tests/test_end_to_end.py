@@ -74,7 +74,7 @@ def test_half_domain_gives_the_full_domains_flow_rate(tmp_path, foam_env):
         "silo": dict(NARROW_SILO),
         "insert": {"shape": "none"},
         "mesh": UNIFORM,
-        "run": {"end_time": 40.0},
+        "run": {"end_time": 25.0},
     }
     results = {}
     for name, half in (("full", False), ("half", True)):

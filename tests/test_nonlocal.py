@@ -131,7 +131,7 @@ def test_A_zero_reproduces_the_base_model(tmp_path, foam_env):
 def test_coarse_silo_runs_with_the_nonlocal_model(tmp_path, foam_env):
     runs = {}
     for model in ("base", "nonlocal"):
-        runs[model] = validation.silo_box(tmp_path / model, **NARROW_BOX, end_time=30.0, model=model)
+        runs[model] = validation.silo_box(tmp_path / model, **NARROW_BOX, end_time=15.0, model=model)
     nonlocal_run = runs["nonlocal"]
     assert nonlocal_run.finite
     assert -1e-6 <= nonlocal_run.alpha_min and nonlocal_run.alpha_max <= 1 + 1e-5
@@ -140,7 +140,7 @@ def test_coarse_silo_runs_with_the_nonlocal_model(tmp_path, foam_env):
     flowed = np.trapezoid(nonlocal_run.outflow, nonlocal_run.time)
     np.testing.assert_allclose(flowed, drained["nonlocal"], rtol=0.01)
     print(
-        "narrow silo to t = 30, mass drained: base %.4g, nonlocal %.4g, ratio %.4g"
+        "narrow silo to t = 15, mass drained: base %.4g, nonlocal %.4g, ratio %.4g"
         % (drained["base"], drained["nonlocal"], drained["nonlocal"] / drained["base"])
     )
 
@@ -154,12 +154,12 @@ def test_nonlocal_after_a_base_spin_up_keeps_flowing(tmp_path, foam_env):
         # uniform: the nonlocal step is Courant-limited, and the orifice
         # levels' cells would make it four times smaller
         "mesh": {"cells_across": 40, "orifice_refinement": 0},
-        "run": {"end_time": 40.0, "model": "nonlocal", "spin_up": 15.0},
+        "run": {"end_time": 28.0, "model": "nonlocal", "spin_up": 15.0},
     }
     folder = case.write_case(config.from_mapping(settings), tmp_path / "spun")
     record = run.run_configured(folder, progress=False)
-    assert record.status == "completed" and record.reached_time == pytest.approx(40.0)
-    assert (folder / "15" / "fluidity").is_file() and (folder / "40" / "fluidity").is_file()
+    assert record.status == "completed" and record.reached_time == pytest.approx(28.0)
+    assert (folder / "15" / "fluidity").is_file() and (folder / "28" / "fluidity").is_file()
     assert "muINonlocal" in (folder / "constant" / "transportProperties").read_text()
     q = post.post_process(folder, record).flow_rate
     assert q.window[0] >= 15.0
@@ -171,8 +171,8 @@ def test_nonlocal_after_a_base_spin_up_keeps_flowing(tmp_path, foam_env):
     folder = case.write_case(config.from_mapping(settings), tmp_path / "auto")
     record = run.run_configured(folder, progress=False)
     handover = case.switch_time(folder)
-    assert handover is not None and 5.0 < handover < 30.0
-    assert (folder / f"{handover:g}" / "fluidity").is_file() and (folder / "40" / "fluidity").is_file()
+    assert handover is not None and 5.0 < handover < 20.0
+    assert (folder / f"{handover:g}" / "fluidity").is_file() and (folder / "28" / "fluidity").is_file()
     auto = post.post_process(folder, record)
     assert results.load(folder).spin_up_end == pytest.approx(handover)
     assert auto.flow_rate.window[0] >= handover

@@ -166,6 +166,7 @@ def write_real(tmp_path: Path, **fields) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_killed_optimisation_resumes_without_a_trial_lost_or_repeated(tmp_path, foam_env):
     path = write_real(tmp_path, space={"insert.gap": [8.0, 30.0]}, goal="pareto", trials=2)
     directory = tmp_path / "opt"

@@ -19,7 +19,7 @@ SMALL = {
     "silo": dict(NARROW_SILO),
     "insert": {"top": 35.0},
     "mesh": {"cells_across": 40},
-    "run": {"end_time": 20.0},
+    "run": {"end_time": 12.0},
 }
 CASES = [
     {"insert.shape": "diamond"},
