@@ -24,7 +24,9 @@ granular variant at that resolution (a model variant's against its own) (first o
 steps where its three smallest are monotone, else its smallest step's Q),
 and for each variant the largest max dt whose Q is within 1% of it.
 Finished runs are reused (an interrupted study resumes). Writes
-<dir>/timestep_study.csv and, with --docs, docs/timestep-study.{md,csv}.
+<dir>/timestep_study.csv and, with --docs, docs/timestep-study.{md,csv}, where
+the runs of this invocation replace the same (variant, mesh, max dt) and the
+docs' other rows are kept.
 
     .venv/bin/python benchmarks/timestep_study.py --resolutions 128 --half \\
         --end-time 40 --dts 0.1 0.05 0.02 0.01 0.005 0.0025 --jobs 2 \\
@@ -266,6 +268,23 @@ def markdown(table: pd.DataFrame, lines: list[str], args: argparse.Namespace) ->
     return "\n".join(out)
 
 
+RUN_KEY = ["variant", "cells_across", "orifice_refinement", "max_dt"]
+
+
+def merge_into(previous: Path, table: pd.DataFrame) -> pd.DataFrame:
+    """The docs' table with this invocation's runs in place of the same (variant, mesh, max dt)."""
+    if not previous.is_file():
+        return table
+    kept = pd.read_csv(previous)
+    kept["orifice_refinement"] = kept.orifice_refinement.fillna(0).astype(int)
+
+    def keys(frame: pd.DataFrame) -> pd.Series:
+        return frame[RUN_KEY].round({"max_dt": 9}).astype(str).agg("|".join, axis=1)
+
+    kept = kept[~keys(kept).isin(set(keys(table)))]
+    return pd.concat([kept, table], ignore_index=True)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--silo", choices=SILOS, default="reference")
@@ -335,8 +354,9 @@ def main() -> int:
     print("\n".join(lines))
     if args.docs:
         docs = Path(__file__).resolve().parent.parent / "docs"
-        table.to_csv(docs / "timestep-study.csv", index=False)
-        (docs / "timestep-study.md").write_text(markdown(table, lines, args))
+        merged, merged_lines = summarise(merge_into(docs / "timestep-study.csv", table))
+        merged.to_csv(docs / "timestep-study.csv", index=False)
+        (docs / "timestep-study.md").write_text(markdown(merged, merged_lines, args))
     return 0
 
 

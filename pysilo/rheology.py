@@ -71,11 +71,6 @@ def viscosity(gamma_dot: ArrayLike, p: ArrayLike, params: MuIParameters = MuIPar
     return np.clip(eta, params.eta_min, params.eta_max)
 
 
-def packing_pressure_floor(params: MuIParameters = MuIParameters(), gravity: float = 1.0) -> float:
-    """The least pressure the dilatancy's packing sees: phi_max rho_s |g| d, one layer of grains."""
-    return params.phi_max * params.rho_s * gravity * params.d
-
-
 def bagnold_inertial_number(tan_theta: float, params: MuIParameters = MuIParameters()) -> float:
     """The inertial number of steady flow down an incline, mu(I_t) = tan(theta)."""
     if not params.mu_s < tan_theta < params.mu_s + params.dmu:

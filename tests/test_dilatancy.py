@@ -227,10 +227,7 @@ def test_packing_and_viscosity_see_one_inertial_number(tmp_path, foam_env):
     p = read_field(folder, "p", before)
     alpha = read_field(folder, "alpha.granular", last)
     dilating = np.abs(read_field(folder, "dilatation", last)) > 0.01
-    # Below the packing's pressure floor the two differ by design: the
-    # packing sees at least one grain layer's weight
-    above_floor = p > rheology.packing_pressure_floor(params)
-    flowing = (alpha >= 0.5) & above_floor & (eta < 0.999 * params.eta_max) & (inertial > 1e-6)
+    flowing = (alpha >= 0.5) & (p > 0.01) & (eta < 0.999 * params.eta_max) & (inertial > 1e-6)
     assert np.count_nonzero(flowing & dilating) >= 5
     mu = rheology.friction(inertial[flowing], params)
     difference = np.abs(mu / inertial[flowing] * params.d * np.sqrt(p[flowing] * params.rho_s) / eta[flowing] - 1)
@@ -238,12 +235,3 @@ def test_packing_and_viscosity_see_one_inertial_number(tmp_path, foam_env):
         f"\n{np.count_nonzero(flowing)} cells, {np.count_nonzero(flowing & dilating)} dilating: {difference.max():.1e}"
     )
     assert difference.max() < 1e-9
-    # Below the floor the packing's I is the viscosity's shear rate at the
-    # floor's pressure: I_packing = |gd| d/sqrt(p_floor/rho_s)
-    floor = rheology.packing_pressure_floor(params)
-    shallow = (alpha >= 0.5) & (p > 0.01) & ~above_floor & (eta < 0.999 * params.eta_max) & (inertial > 1e-6)
-    assert np.count_nonzero(shallow) >= 1
-    gamma_dot = inertial[shallow] * np.sqrt(floor / params.rho_s) / params.d
-    shallow_difference = np.abs(rheology.viscosity(gamma_dot, p[shallow], params) / eta[shallow] - 1)
-    print(f"{np.count_nonzero(shallow)} cells below the floor: {shallow_difference.max():.1e}")
-    assert shallow_difference.max() < 1e-9

@@ -33,7 +33,6 @@ License
 #include "EulerDdtScheme.H"
 #include "gaussConvectionScheme.H"
 #include "zeroGradientFvPatchFields.H"
-#include "gravityMeshObject.H"
 
 // * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * * //
 
@@ -212,21 +211,7 @@ void Foam::granular::pseudoDilatancy::correct()
     // friction follow one inertial number
     const volScalarField gammaDot(mixture_.nuModel1().strainRate());
     volScalarField& I = inertialNumber_();
-
-    // The packing's pressure is at least the weight of one layer of grains,
-    // phi_max rho_s |g| d: a continuum does not resolve the pressure within
-    // a grain of a free surface, and I(p -> 0) -> infinity there would take
-    // the packing to phi_min. Without the floor a heap's near-zero pressure
-    // alternates from step to step between dilated and packed, and small
-    // steps collapse (docs/dilatancy.md).
-    const dimensionedScalar pFloor
-    (
-        "pFloor",
-        phiMax_*rhoS_
-       *mag(static_cast<const dimensionedVector&>(meshObjects::gravity::New(mesh.time())))
-       *law_->d()
-    );
-    I = law_->I(gammaDot, max(p, pFloor));
+    I = law_->I(gammaDot, max(p, dimensionedScalar(dimPressure, Zero)));
 
     // The packing, and bulk density, that the local I calls for
     const dimensionedScalar densityContrast(rhoS_ - mixture_.rho2());
@@ -281,7 +266,7 @@ void Foam::granular::pseudoDilatancy::correct()
         const bool free =
             alpha1[celli] >= 0.5
          && phiMax_ - phiGrad_*Ic[celli] > phiMin_
-         && pInt[celli] > pFloor.value()
+         && pInt[celli] > SMALL
          && mag(dilatation[celli]) < dilatationBound_*gd[celli];
 
         dSdp[celli] =
