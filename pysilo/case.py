@@ -11,7 +11,7 @@ from foamlib import FoamFile
 from . import config as config_module
 from . import foam
 from .config import RunConfig
-from .mesh import MeshQuality, check, mesh_values, write_insert_surface
+from .mesh import MeshQuality, check, mesh_values, refuse_unusable_mesh, write_insert_surface
 from .numerics import Output, silo_numerics, transport_values
 from .templating import render_case
 
@@ -93,6 +93,7 @@ def write_case(config: RunConfig, case: Path, force: bool = False, solver: str =
     config_module.save(config, case / CONFIG_NAME)
     (case / "case.foam").touch()
     prepare(case)
+    refuse_unusable_mesh(case, config.scene, config.mesh)
     return case
 
 

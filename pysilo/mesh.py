@@ -153,6 +153,40 @@ def orifice_boxes(scene: Scene, settings: MeshSettings) -> list[list[tuple[float
     return boxes
 
 
+def insert_meets_refinement(scene: Scene, settings: MeshSettings) -> bool:
+    """Whether the orifice's refinement boxes reach the insert, whose cut
+    cells refineMesh then splits."""
+    if not scene.has_insert:
+        return False
+    x0, x1, y0, y1 = scene.insert.bounds()
+    return any(
+        bx0 < x1 and x0 < bx1 and by0 < y1 and y0 < by1
+        for level in orifice_boxes(scene, settings)
+        for bx0, bx1, by0, by1 in level
+    )
+
+
+UNUSABLE_MESH = re.compile(r"\*\*\*(Zero or negative cell volume detected|Error in face pyramids)[^\n]*")
+
+
+def refuse_unusable_mesh(case: Path, scene: Scene, settings: MeshSettings) -> None:
+    """Raise GeometryError where the orifice's refinement has split the
+    insert's cut cells into cells no solver can use (checkMesh's negative
+    volumes or inverted faces); the solver would fail at its first steps."""
+    if not insert_meets_refinement(scene, settings):
+        return
+    text = foam.run(["checkMesh", "-constant"], case, log_name="checkMesh").read_text()
+    errors = [m.group(0).strip("* ") for m in UNUSABLE_MESH.finditer(text)]
+    if errors:
+        insert = scene.insert
+        raise GeometryError(
+            f"the mesh of {case} is unusable ({'; '.join(errors)}; log.checkMesh): the insert "
+            f"({insert.shape}, width {insert.size()[0]:g}, lowest point at y = {insert.bottom:g}) lies in "
+            f"the orifice's refinement (mesh.orifice_refinement = {settings.orifice_refinement}, "
+            f"mesh.edge_refinement = {settings.edge_refinement}); raise the insert or lower the refinement"
+        )
+
+
 def half_domain_obstacle(scene: Scene, settings: MeshSettings) -> str | None:
     """Why the scene cannot be meshed as its left half, or None if it can:
     the insert must be centred on the axis and its own mirror image, and the

@@ -116,3 +116,18 @@ def test_edge_refinement_needs_the_orifice_boxes():
         config.from_mapping({"mesh": {"orifice_refinement": 0, "edge_refinement": 1}})
     with pytest.raises(config.ConfigError, match="mesh.edge_refinement = 9 must be a whole number from 0 to 4"):
         config.from_mapping({"mesh": {"edge_refinement": 9}})
+
+
+def test_insert_split_by_the_orifice_refinement_is_refused_before_the_run(tmp_path, foam_env):
+    from pysilo.geometry import GeometryError
+
+    # measured: two orifice levels split this low diamond's cut cells into one
+    # of negative volume, and the solver stopped on a floating point exception
+    # at its first step
+    low = {"insert": {"shape": "diamond", "width": 17.271043881316174, "top": None, "gap": 5.703795498518836}}
+    with pytest.raises(GeometryError, match=r"unusable \(Zero or negative cell volume.*orifice_refinement = 2"):
+        case.write_case(config.from_mapping(low), tmp_path / "low")
+    # the same insert without the orifice's refinement meshes and is kept
+    coarse = {**low, "mesh": {"orifice_refinement": 0}}
+    folder = case.write_case(config.from_mapping(coarse), tmp_path / "coarse")
+    assert case.mesh_quality(config.from_mapping(coarse), folder).ok
