@@ -74,7 +74,10 @@ def main() -> int:
     grid = study_module.Study(
         f"grid-{args.model}",
         base(args.model),
-        {"insert.width": list(np.linspace(*WIDTHS, 5)), "insert.gap": list(np.linspace(*GAPS, 5))},
+        {
+            "insert.width": [float(v) for v in np.linspace(*WIDTHS, 5)],
+            "insert.gap": [float(v) for v in np.linspace(*GAPS, 5)],
+        },
     )
     start = time.perf_counter()
     table = study_module.run_study(grid, root / "grid", jobs=args.jobs)

@@ -35,7 +35,10 @@ def case_values(config: RunConfig, solver: str = "granularInterFoam") -> dict[st
     top = float(mesh["height"])  # type: ignore[arg-type]
     fill = config.scene.silo.fill_height
     return {
-        **transport_values(params, config.eta_air, model=config.model),
+        # with run.spin_up "auto" the continuation's start is set at the switch
+        **transport_values(
+            params, config.eta_air, model=config.model, continuation=(config.continuation, config.spin_up_time)
+        ),
         **config.numerics.values(),
         **Output(functions='#include "siloFunctions"').values(),
         **mesh,
@@ -138,6 +141,7 @@ def switch_to_extension(case: Path, time: str) -> None:
             shutil.copyfile(field, case / time / field.name)
     shutil.copyfile(source / "system" / "controlDict", case / "system" / "controlDict")
     align_writes(case, float(time))
+    start_continuation(case, float(time))
     (source / "switched").write_text(time + "\n")
 
 
@@ -153,6 +157,14 @@ def align_writes(case: Path, start: float) -> None:
     end = float(control["endTime"])  # type: ignore[arg-type]
     if end > start:
         control["writeInterval"] = _dividing(end - start, control["writeInterval"])
+
+
+def start_continuation(case: Path, start: float) -> None:
+    """The nonlocal A's rise (run.continuation) starts at `start`."""
+    transport = FoamFile(Path(case) / "constant" / "transportProperties")
+    key = ("granular", "muINonlocalCoeffs", "continuationStart")
+    if transport.get(key) is not None:
+        transport[key] = start
 
 
 def switch_time(case: Path) -> float | None:

@@ -23,7 +23,7 @@ import yaml
 
 from .geometry import GeometryError, Insert, Scene, Silo
 from .mesh import MeshSettings, mesh_values, resolve_half
-from .numerics import ETA_AIR, MODELS, SILO_NUMERICS, Numerics, silo_numerics
+from .numerics import ETA_AIR, MODELS, NONLOCAL_MODELS, SILO_NUMERICS, Numerics, silo_numerics
 from .rheology import MuIParameters
 
 #: the nonlocal model's forms of the local fluidity (rheology.local_fluidity)
@@ -58,6 +58,13 @@ class RunConfig:
     time the base model runs first (0: the extension from rest). Nothing for
     the base model itself. From rest the capped nonlocal model creeps; from a
     flowing state it flows (docs/nonlocal.md)."""
+    continuation: float = 0.0
+    """For the nonlocal models: the simulated time over which the nonlocal
+    amplitude A rises linearly from 0 (the local model) to rheology.A, from
+    the model's start (the spin-up's end, or t = 0); 0: A throughout.
+    `both` has a flowing and a creeping state at the default A, and this
+    start reaches the flowing one, the continuation of the local model's
+    flow (docs/dilatancy.md)."""
 
     def __post_init__(self) -> None:
         if self.numerics is None:
@@ -107,6 +114,20 @@ class RunConfig:
             raise ConfigError(
                 f"run.spin_up = {self.spin_up!r} must be in [0, end_time = {self.end_time}) or {AUTO!r} "
                 "(until the base model's outflow has settled)"
+            )
+        if (
+            not isinstance(self.continuation, (int, float))
+            or isinstance(self.continuation, bool)
+            or not 0 <= self.continuation < self.end_time - self.spin_up_time
+        ):
+            raise ConfigError(
+                f"run.continuation = {self.continuation!r} must be a time in [0, end_time - spin_up = "
+                f"{self.end_time - self.spin_up_time:g}) (0: the nonlocal A throughout)"
+            )
+        if self.continuation > 0 and self.model not in NONLOCAL_MODELS:
+            raise ConfigError(
+                f"run.continuation = {self.continuation!r} ramps the nonlocal A, which run.model = "
+                f"{self.model!r} does not have; allowed with: {', '.join(NONLOCAL_MODELS)}"
             )
         for name in ("mu_s", "dmu", "I_0", "d", "rho_s", "eta_max", "phi_max", "rho_air"):
             value = getattr(self.rheology, name)
@@ -159,6 +180,7 @@ class RunConfig:
                 "model": self.model,
                 "stop_tolerance": self.stop_tolerance,
                 "spin_up": self.spin_up,
+                "continuation": self.continuation,
             },
         }
 
@@ -177,7 +199,7 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
     if insert_data.get("vertices") is not None:
         insert_data["vertices"] = tuple(tuple(float(c) for c in v) for v in insert_data["vertices"])
     run = dict(data.get("run", {}))
-    _check_keys("run", run, {"end_time", "eta_air", "model", "stop_tolerance", "spin_up"})
+    _check_keys("run", run, {"end_time", "eta_air", "model", "stop_tolerance", "spin_up", "continuation"})
     config = RunConfig(
         scene=Scene(
             silo=silo,
@@ -193,6 +215,7 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
         model=run.get("model", RunConfig.model),
         stop_tolerance=run.get("stop_tolerance", RunConfig.stop_tolerance),
         spin_up=run.get("spin_up", RunConfig.spin_up),
+        continuation=run.get("continuation", RunConfig.continuation),
     )
     return config.validate()
 

@@ -138,8 +138,10 @@ def transport_values(
     granular_model: str = "muI",
     nu_granular: float | None = None,
     model: str = "base",
+    continuation: tuple[float, float] = (0.0, 0.0),
 ) -> dict[str, object]:
-    """Template values of constant/transportProperties (and 0/fluidity)."""
+    """Template values of constant/transportProperties (and 0/fluidity);
+    `continuation` is the nonlocal A's rise (its time, and when it starts)."""
     if model not in MODELS:
         raise ValueError(f"model = {model!r} is unknown; allowed: {', '.join(MODELS)}")
     nonlocal_model = model in NONLOCAL_MODELS
@@ -156,6 +158,8 @@ def transport_values(
         "relaxation_strain": params.relaxation_strain,
         "dilatation_bound": params.dilatation_bound,
         "A": params.A,
+        "continuation_time": continuation[0],
+        "continuation_start": continuation[1],
         "g_insert": params.g_insert,
         "local_fluidity": params.local_fluidity,
         "mu_s": params.mu_s,

@@ -44,6 +44,11 @@ def test_yaml_and_toml_files_round_trip(tmp_path):
         ({"insert": {"shape": "diamond", "top": None, "gap": 0}}, "overlaps the orifice"),
         ({"rheology": {"mu_s": "lots"}}, "rheology.mu_s = 'lots' must be a number"),
         ({"insert": {"shape": "diamond", "top": None, "gap": 0.8}}, "less than one cell"),
+        ({"run": {"continuation": 5}}, "run.continuation = 5 ramps the nonlocal A, which run.model = 'base'"),
+        (
+            {"run": {"model": "both", "spin_up": 15, "end_time": 20, "continuation": 5}},
+            r"run.continuation = 5 must be a time in \[0, end_time - spin_up = 5\)",
+        ),
     ],
 )
 def test_bad_configurations_are_named(data, message):
@@ -117,3 +122,24 @@ def test_a_model_set_on_the_command_line_brings_its_numerics(tmp_path):
     numerics = _config(args).numerics
     assert numerics.ddt_phi_coeff is None  # not the file's model's
     assert numerics.max_delta_t == 0.01 and numerics.max_co == 0.3  # nonlocal's step, the file's Courant number
+
+
+def test_continuation_starts_where_the_nonlocal_model_does(tmp_path):
+    from pysilo import case
+    from pysilo.templating import render_case
+
+    fixed = config.from_mapping({"run": {"model": "both", "spin_up": 15, "continuation": 5}})
+    values = case.case_values(fixed)
+    render_case(["common", "silo"], tmp_path, values)
+    coefficients = ("granular", "muINonlocalCoeffs")
+    transport = case.FoamFile(tmp_path / "constant" / "transportProperties")
+    assert transport[(*coefficients, "continuationTime")] == 5
+    assert transport[(*coefficients, "continuationStart")] == 15
+    # with run.spin_up "auto" the switch sets the start
+    case.start_continuation(tmp_path, 17.25)
+    assert case.FoamFile(tmp_path / "constant" / "transportProperties")[(*coefficients, "continuationStart")] == 17.25
+    # without a continuation nothing is written, and the switch adds nothing
+    plain = case.case_values(config.from_mapping({"run": {"model": "both"}}))
+    render_case(["common", "silo"], tmp_path / "plain", plain)
+    case.start_continuation(tmp_path / "plain", 17.25)
+    assert "continuation" not in (tmp_path / "plain" / "constant" / "transportProperties").read_text()

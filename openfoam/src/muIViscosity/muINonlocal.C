@@ -60,6 +60,8 @@ void Foam::viscosityModels::muINonlocal::readNonlocalCoeffs()
         "xi_min", dimLength, muICoeffs_.getOrDefault<scalar>("xi_min", 1e-3)
     );
     alphaName_ = muICoeffs_.getOrDefault<word>("alpha", "alpha.granular");
+    continuationStart_ = muICoeffs_.getOrDefault<scalar>("continuationStart", 0);
+    continuationTime_ = muICoeffs_.getOrDefault<scalar>("continuationTime", 0);
 
     const word form(muICoeffs_.getOrDefault<word>("localFluidity", "rate"));
     if (form != "rate" && form != "stress")
@@ -70,12 +72,25 @@ void Foam::viscosityModels::muINonlocal::readNonlocalCoeffs()
     }
     stressLocal_ = (form == "stress");
 
-    if (A_ < 0 || xiMin_.value() <= 0)
+    if (A_ < 0 || xiMin_.value() <= 0 || continuationTime_ < 0)
     {
         FatalIOErrorInFunction(muICoeffs_)
-            << "muINonlocal needs A >= 0 and xi_min > 0; got A " << A_
-            << ", xi_min " << xiMin_.value() << exit(FatalIOError);
+            << "muINonlocal needs A >= 0, xi_min > 0 and continuationTime"
+            << " >= 0; got A " << A_ << ", xi_min " << xiMin_.value()
+            << ", continuationTime " << continuationTime_
+            << exit(FatalIOError);
     }
+}
+
+
+Foam::scalar Foam::viscosityModels::muINonlocal::amplitude() const
+{
+    if (continuationTime_ <= 0)
+    {
+        return A_;
+    }
+    const scalar t = U_.mesh().time().value();
+    return A_*min(max((t - continuationStart_)/continuationTime_, 0), 1);
 }
 
 
@@ -89,7 +104,7 @@ void Foam::viscosityModels::muINonlocal::localFluidity
 {
     const scalar mus = law_.mus();
     const scalar dmu = law_.dmu();
-    const dimensionedScalar Ad2(sqr(A_*law_.d()));
+    const dimensionedScalar Ad2(sqr(amplitude()*law_.d()));
     const dimensionedScalar kMax(1/sqr(xiMin_));
 
     if (!stressLocal_)
@@ -125,7 +140,12 @@ void Foam::viscosityModels::muINonlocal::localFluidity
        *law_.I0()*max(excess, dimensionedScalar(dimless, Zero))
        /(room*max(muSigma, dimensionedScalar("muSmall", dimless, mus + SMALL)));
 
-    k = min(dmu*mag(excess)/(Ad2*room), kMax);
+    // (A is 0 at the start of a continuation: k is then the cap)
+    k = min
+    (
+        dmu*mag(excess)/max(Ad2*room, dimensionedScalar("AdSmall", dimArea, VSMALL)),
+        kMax
+    );
 }
 
 
@@ -135,7 +155,7 @@ void Foam::viscosityModels::muINonlocal::correctFluidity
     const volScalarField& pPlus
 )
 {
-    if (A_ == 0 && !stressLocal_)
+    if (amplitude() == 0 && !stressLocal_)
     {
         // Local: the boundary conditions have nothing to act on, and the
         // walls' faces keep their local viscosity too
@@ -224,6 +244,8 @@ Foam::viscosityModels::muINonlocal::muINonlocal
     muI(name, viscosityProperties, U, phi, typeName + "Coeffs"),
     A_(0),
     xiMin_("xi_min", dimLength, 1e-3),
+    continuationStart_(0),
+    continuationTime_(0),
     stressLocal_(false),
     UEvent_(-1),
     alphaName_("alpha.granular"),

@@ -97,6 +97,11 @@ Description
             localFluidity rate;     // optional: rate (default) or stress
             xi_min      1e-3;       // optional, xi where p+ -> 0
             alpha       alpha.granular; // optional, the phase fraction
+            // optional: A rises linearly from 0 at continuationStart to
+            // its value over continuationTime (a start on the flowing
+            // branch; 0, the default: A throughout)
+            continuationStart 15;
+            continuationTime  5;
         }
     }
     \endverbatim
@@ -131,6 +136,10 @@ class muINonlocal
         scalar A_;
         dimensionedScalar xiMin_;
 
+        //- A rises from 0 at continuationStart_ to A_ over continuationTime_
+        scalar continuationStart_;
+        scalar continuationTime_;
+
         //- g_l from the stress ratio (Kamrin and Koval) instead of the rate
         bool stressLocal_;
 
@@ -147,6 +156,9 @@ class muINonlocal
     // Private Member Functions
 
         void readNonlocalCoeffs();
+
+        //- The amplitude at the current time: A, or on its way there
+        scalar amplitude() const;
 
         //- The local fluidity g_l (given as the rate form's) and k = 1/xi^2
         //  of the chosen form
