@@ -109,6 +109,7 @@ def spin_up_config(config: RunConfig) -> RunConfig:
         config,
         model="base",
         spin_up=0.0,
+        continuation=0.0,
         end_time=config.spin_up_time or config.end_time,
         numerics=dataclasses.replace(
             config.numerics,

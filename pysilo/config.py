@@ -26,6 +26,10 @@ from .mesh import MeshSettings, mesh_values, resolve_half
 from .numerics import ETA_AIR, MODELS, NONLOCAL_MODELS, SILO_NUMERICS, Numerics, silo_numerics
 from .rheology import MuIParameters
 
+#: run.continuation where the file does not set it: measured on the narrow
+#: silo, both's Q is the same (13.88) for rises over 1, 3 and 6
+DEFAULT_CONTINUATION = {"both": 3.0}
+
 #: the nonlocal model's forms of the local fluidity (rheology.local_fluidity)
 LOCAL_FLUIDITIES = ("rate", "stress")
 
@@ -58,15 +62,18 @@ class RunConfig:
     time the base model runs first (0: the extension from rest). Nothing for
     the base model itself. From rest the capped nonlocal model creeps; from a
     flowing state it flows (docs/nonlocal.md)."""
-    continuation: float = 0.0
+    continuation: float | None = None
     """For the nonlocal models: the simulated time over which the nonlocal
     amplitude A rises linearly from 0 (the local model) to rheology.A, from
-    the model's start (the spin-up's end, or t = 0); 0: A throughout.
-    `both` has a flowing and a creeping state at the default A, and this
-    start reaches the flowing one, the continuation of the local model's
-    flow (docs/dilatancy.md)."""
+    the model's start (the spin-up's end, or t = 0); 0: A throughout; None:
+    the model's default (DEFAULT_CONTINUATION). Jumped to the default A
+    after a spin-up, `both` creeps on some meshes and flows on others; the
+    rise keeps it on the flow continued from the local model's
+    (docs/dilatancy.md)."""
 
     def __post_init__(self) -> None:
+        if self.continuation is None:
+            object.__setattr__(self, "continuation", DEFAULT_CONTINUATION.get(self.model, 0.0))
         if self.numerics is None:
             object.__setattr__(self, "numerics", silo_numerics(self.model))
         # the half domain wherever the scene and the model allow it, unless the file says

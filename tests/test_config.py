@@ -138,8 +138,11 @@ def test_continuation_starts_where_the_nonlocal_model_does(tmp_path):
     # with run.spin_up "auto" the switch sets the start
     case.start_continuation(tmp_path, 17.25)
     assert case.FoamFile(tmp_path / "constant" / "transportProperties")[(*coefficients, "continuationStart")] == 17.25
+    # both rises over 3 unless told; the other models jump
+    assert config.from_mapping({"run": {"model": "both"}}).continuation == 3.0
+    assert config.from_mapping({"run": {"model": "nonlocal"}}).continuation == 0.0
     # without a continuation nothing is written, and the switch adds nothing
-    plain = case.case_values(config.from_mapping({"run": {"model": "both"}}))
+    plain = case.case_values(config.from_mapping({"run": {"model": "both", "continuation": 0}}))
     render_case(["common", "silo"], tmp_path / "plain", plain)
     case.start_continuation(tmp_path / "plain", 17.25)
     assert "continuation" not in (tmp_path / "plain" / "constant" / "transportProperties").read_text()

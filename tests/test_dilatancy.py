@@ -81,20 +81,7 @@ def test_grain_mass_lost_is_what_left_through_the_orifice(tmp_path, foam_env):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "model",
-    [
-        "dilatancy",
-        pytest.param(
-            "both",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="both has a flowing and a creeping state (docs/dilatancy.md): at its default step "
-                "it creeps here, Q 0.263 against the base model's 25.38",
-            ),
-        ),
-    ],
-)
+@pytest.mark.parametrize("model", ["dilatancy", "both"])
 def test_coarse_silo_discharges_after_a_base_spin_up(tmp_path, foam_env, model):
     from pysilo import case, post, run
 
@@ -120,9 +107,31 @@ def test_coarse_silo_discharges_after_a_base_spin_up(tmp_path, foam_env, model):
         f"+- {q[model].uncertainty:.3f}, base {q['base'].Q:.3f}, ratio {q[model].Q / q['base'].Q:.3f}"
     )
     # it flows after the spin-up: the dilatancy at 14.58 against the base
-    # model's 25.38, while the creeping branch of `both` drains at about
-    # 0.01 of it (docs/dilatancy.md)
+    # model's 25.38, `both` (A rising over run.continuation) at about 13.9,
+    # while its creeping state drains at about 0.01 of it (docs/dilatancy.md)
     assert 0.3 * q["base"].Q < q[model].Q < q["base"].Q
+
+
+@pytest.mark.slow
+def test_both_gives_one_flow_rate_whatever_the_spin_up(tmp_path, foam_env):
+    from pysilo import case, post, run
+
+    q = {}
+    for spin_up in (8.0, 22.0):
+        settings = {
+            "silo": dict(NARROW_SILO),
+            "insert": {"shape": "none"},
+            "mesh": {"cells_across": 40, "orifice_refinement": 0, "half": False},
+            "run": {"model": "both", "end_time": spin_up + 20.0, "spin_up": spin_up, "stop_tolerance": 0},
+        }
+        folder = case.write_case(config.from_mapping(settings), tmp_path / f"spin{spin_up:g}")
+        record = run.run_configured(folder, progress=False)
+        q[spin_up] = post.post_process(folder, record).flow_rate
+    print(f"\nboth after spin-ups of 8 and 22: Q {q[8.0].Q:.3f} +- {q[8.0].uncertainty:.3f}, {q[22.0].Q:.3f}")
+    # measured 13.83 and 13.91 over t = 26 to 32 (docs/dilatancy.md); jumped
+    # to A = 0.5 without the rise, the same spin-up creeps at 0.27
+    assert q[8.0].Q > 10.0
+    assert q[22.0].Q == pytest.approx(q[8.0].Q, rel=0.02)
 
 
 #: max dt 0.02 with OpenFOAM's ddtCorr coefficient, where the full discharge
