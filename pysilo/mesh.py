@@ -166,13 +166,16 @@ def insert_meets_refinement(scene: Scene, settings: MeshSettings) -> bool:
     )
 
 
-UNUSABLE_MESH = re.compile(r"\*\*\*(Zero or negative cell volume detected|Error in face pyramids)[^\n]*")
+# A negative cell volume stops the solver at its first step; an inverted
+# face pyramid alone does not (the 30-wide diamond at gap 16.76 on the
+# default mesh has one and runs)
+UNUSABLE_MESH = re.compile(r"\*\*\*Zero or negative cell volume detected[^\n]*")
 
 
 def refuse_unusable_mesh(case: Path, scene: Scene, settings: MeshSettings) -> None:
     """Raise GeometryError where the orifice's refinement has split the
     insert's cut cells into cells no solver can use (checkMesh's negative
-    volumes or inverted faces); the solver would fail at its first steps."""
+    volumes); the solver would fail at its first step."""
     if not insert_meets_refinement(scene, settings):
         return
     text = foam.run(["checkMesh", "-constant"], case, log_name="checkMesh").read_text()
