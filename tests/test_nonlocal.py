@@ -245,3 +245,28 @@ def test_the_stress_form_yields_from_rest_where_the_rate_form_creeps(tmp_path, f
     print("narrow silo from rest, drained by t = 5:", drained)
     assert drained["rate"] < 0.05 * drained["base"]
     assert drained["stress"] > 0.5 * drained["base"]
+
+
+def test_the_rise_of_A_from_the_local_model_lets_the_rate_form_yield_from_rest(tmp_path, foam_env):
+    from pysilo import case, config, post, run
+
+    # Jumped to A = 0.5 from rest the rate form creeps (the test above: under
+    # 0.05 of the base model's drain by t = 5); with A rising from 0 over 5
+    # the flow starts as the local model's and stays
+    drained = {}
+    for name, model, continuation in (("base", "base", 0.0), ("rise", "nonlocal", 5.0)):
+        settings = {
+            "silo": dict(NARROW_SILO),
+            "insert": {"shape": "none"},
+            "mesh": {"cells_across": 40, "orifice_refinement": 0},
+            "run": {"model": model, "end_time": 6.0, "spin_up": 0.0, "stop_tolerance": 0, "continuation": continuation},
+        }
+        run_config = config.from_mapping(settings)
+        folder = case.write_case(run_config, tmp_path / name)
+        record = run.run_configured(folder, progress=False)
+        assert record.status == "completed"
+        _, mass = post.grain_mass_history(folder, run_config.rheology.rho_bulk)
+        drained[name] = mass[0] - mass[-1]
+    print("narrow silo from rest, drained by t = 6:", drained)
+    assert "continuationTime 5" in (tmp_path / "rise" / "constant" / "transportProperties").read_text()
+    assert 0.5 * drained["base"] < drained["rise"] <= 1.01 * drained["base"]
