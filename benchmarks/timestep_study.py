@@ -277,6 +277,8 @@ def merge_into(previous: Path, table: pd.DataFrame) -> pd.DataFrame:
         return table
     kept = pd.read_csv(previous)
     kept["orifice_refinement"] = kept.orifice_refinement.fillna(0).astype(int)
+    if "steps" in kept:
+        kept["steps"] = kept.steps.astype("Int64")
 
     def keys(frame: pd.DataFrame) -> pd.Series:
         return frame[RUN_KEY].round({"max_dt": 9}).astype(str).agg("|".join, axis=1)
