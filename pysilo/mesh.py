@@ -3,8 +3,9 @@
 Route (chosen on measurements, docs/meshing.md): blockMesh
 makes the silo in three block columns, so the orifice is an exact patch; with
 an insert, snappyHexMesh cuts the insert (an extruded STL prism) out of a
-one-cell-thick mesh of cubic cells, refined `refinement` levels next to it,
-and extrudeMesh rebuilds a one-layer 2D mesh from the back face. That keeps
+one-cell-thick mesh of cubic cells, refined `refinement` levels next to it
+and, before it snaps, in the orifice's boxes; extrudeMesh then rebuilds a
+one-layer 2D mesh from the back face. That keeps
 every edge through the thickness parallel to z (checkMesh passes) and
 follows polygon outlines to within round-off. blockMesh + topoSet was
 rejected for its staircase (up to 53% area error on triangles); gmsh for
@@ -154,8 +155,8 @@ def orifice_boxes(scene: Scene, settings: MeshSettings) -> list[list[tuple[float
 
 
 def insert_meets_refinement(scene: Scene, settings: MeshSettings) -> bool:
-    """Whether the orifice's refinement boxes reach the insert, whose cut
-    cells refineMesh then splits."""
+    """Whether the orifice's refinement boxes reach the insert, so that the
+    insert's cut cells are refined with them."""
     if not scene.has_insert:
         return False
     x0, x1, y0, y1 = scene.insert.bounds()
@@ -167,15 +168,16 @@ def insert_meets_refinement(scene: Scene, settings: MeshSettings) -> bool:
 
 
 # A negative cell volume stops the solver at its first step; an inverted
-# face pyramid alone does not (the 30-wide diamond at gap 16.76 on the
-# default mesh has one and runs)
+# face pyramid alone does not. Where the orifice's boxes reach the insert,
+# snappyHexMesh refines them before it snaps and keeps its quality limits, so
+# none is expected: this is the last check before a run is wasted on one
 UNUSABLE_MESH = re.compile(r"\*\*\*Zero or negative cell volume detected[^\n]*")
 
 
 def refuse_unusable_mesh(case: Path, scene: Scene, settings: MeshSettings) -> None:
-    """Raise GeometryError where the orifice's refinement has split the
-    insert's cut cells into cells no solver can use (checkMesh's negative
-    volumes); the solver would fail at its first step."""
+    """Raise GeometryError where the insert's cut cells in the orifice's
+    refinement include one no solver can use (checkMesh's negative volumes);
+    the solver would fail at its first step."""
     if not insert_meets_refinement(scene, settings):
         return
     text = foam.run(["checkMesh", "-constant"], case, log_name="checkMesh").read_text()
@@ -285,6 +287,9 @@ class MeshQuality:
     """The area the mesh leaves out for the insert."""
     insert_area_error: float
     """|meshed - exact| / exact insert area (0 without an insert)."""
+    min_volume_ratio: float
+    """The smallest cell's volume over the largest's: a sliver of a cut cell
+    shows here long before checkMesh fails."""
 
 
 def check(case: Path, scene: Scene, half: bool = False) -> MeshQuality:
@@ -304,6 +309,7 @@ def check(case: Path, scene: Scene, half: bool = False) -> MeshQuality:
         max_non_orthogonality=float(non_ortho.group(1)) if non_ortho else 0.0,
         insert_area=float(hole),
         insert_area_error=float(error),
+        min_volume_ratio=float(volumes.min() / volumes.max()),
     )
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from matplotlib.path import Path
 
-from pysilo import case, config
+from pysilo import case, config, mesh
 from pysilo.fields import cell_centres
 
 
@@ -118,16 +118,40 @@ def test_edge_refinement_needs_the_orifice_boxes():
         config.from_mapping({"mesh": {"edge_refinement": 9}})
 
 
-def test_insert_split_by_the_orifice_refinement_is_refused_before_the_run(tmp_path, foam_env):
+def test_an_insert_in_the_orifice_refinement_meshes_without_slivers(tmp_path, foam_env):
+    # measured: when refineMesh split this low diamond's snapped cells after
+    # snappyHexMesh, one came out with a negative volume (the solver stopped
+    # at its first step) and the 17.5-wide one at gap 2.34 with slivers of 0.002
+    # of the largest cell's volume at 69 degrees, on which its step collapsed
+    # at t = 0.26; refined before the snap, the finest cells are 1/16 of the
+    # largest and the cut ones no smaller than about half of that (measured
+    # 0.030, at most 41 degrees)
+    low = config.from_mapping(
+        {"insert": {"shape": "diamond", "width": 17.271043881316174, "top": None, "gap": 5.703795498518836}}
+    )
+    assert mesh.insert_meets_refinement(low.scene, low.mesh)
+    folder = case.write_case(low, tmp_path / "low")
+    quality = case.mesh_quality(low, folder)
+    assert quality.ok
+    assert quality.max_non_orthogonality < 50.0
+    assert quality.min_volume_ratio > 0.02
+    assert quality.insert_area_error < 1e-3
+
+
+def test_an_unusable_mesh_is_refused_before_the_run(tmp_path, monkeypatch):
     from pysilo.geometry import GeometryError
 
-    # measured: two orifice levels split this low diamond's cut cells into one
-    # of negative volume, and the solver stopped on a floating point exception
-    # at its first step
-    low = {"insert": {"shape": "diamond", "width": 17.271043881316174, "top": None, "gap": 5.703795498518836}}
-    with pytest.raises(GeometryError, match=r"unusable \(Zero or negative cell volume.*orifice_refinement = 2"):
-        case.write_case(config.from_mapping(low), tmp_path / "low")
-    # the same insert without the orifice's refinement meshes and is kept
-    coarse = {**low, "mesh": {"orifice_refinement": 0}}
-    folder = case.write_case(config.from_mapping(coarse), tmp_path / "coarse")
-    assert case.mesh_quality(config.from_mapping(coarse), folder).ok
+    low = config.from_mapping({"insert": {"shape": "diamond", "width": 17.3, "top": None, "gap": 5.7}})
+    log = tmp_path / "log.checkMesh"
+    log.write_text(
+        " ***Zero or negative cell volume detected.  Minimum negative volume: -0.0002,"
+        " Number of negative volume cells: 1\n"
+    )
+    monkeypatch.setattr(mesh.foam, "run", lambda *args, **kwargs: log)
+    refused = r"unusable \(Zero or negative cell volume.*width 17.3.*orifice_refinement = 2"
+    with pytest.raises(GeometryError, match=refused):
+        mesh.refuse_unusable_mesh(tmp_path, low.scene, low.mesh)
+    # an insert clear of the orifice's boxes is not checked again
+    high = config.from_mapping({"insert": {"shape": "diamond", "top": None, "gap": 60.0}})
+    assert not mesh.insert_meets_refinement(high.scene, high.mesh)
+    mesh.refuse_unusable_mesh(tmp_path, high.scene, high.mesh)
