@@ -76,8 +76,8 @@ class RunConfig:
             object.__setattr__(self, "continuation", DEFAULT_CONTINUATION.get(self.model, 0.0))
         if self.numerics is None:
             object.__setattr__(self, "numerics", silo_numerics(self.model))
-        # the half domain wherever the scene and the model allow it, unless the file says
-        object.__setattr__(self, "mesh", resolve_half(self.scene, self.mesh, self.model))
+        # the half domain wherever the scene allows it, unless the file says
+        object.__setattr__(self, "mesh", resolve_half(self.scene, self.mesh))
 
     @property
     def domain(self) -> str:

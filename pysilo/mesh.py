@@ -27,11 +27,6 @@ from . import foam
 from .fields import cell_volumes
 from .geometry import GeometryError, Scene, cell_size
 
-#: The models that keep the full domain unless mesh.half says otherwise:
-#: `both` is not measured on the half domain (the dilatancy's default
-#: diamond gives the same Q there: 16.031 +- 0.012 against 16.031 +- 0.013)
-FULL_DOMAIN_MODELS = ("both",)
-
 MAX_EDGE_LEVELS = 4
 
 
@@ -222,14 +217,12 @@ def half_domain_obstacle(scene: Scene, settings: MeshSettings) -> str | None:
     return None
 
 
-def resolve_half(scene: Scene, settings: MeshSettings, model: str = "base") -> MeshSettings:
-    """`settings` with an automatic `half` (None) decided from the scene and
-    the model: `both` keeps the full domain, as its half domain is not
-    measured at its default step (docs/usage.md)."""
+def resolve_half(scene: Scene, settings: MeshSettings) -> MeshSettings:
+    """`settings` with an automatic `half` (None) decided from the scene:
+    every model gives the whole silo's Q on the half domain of a symmetric
+    scene (docs/usage.md)."""
     if settings.half is not None:
         return settings
-    if model in FULL_DOMAIN_MODELS:
-        return replace(settings, half=False)
     try:
         half = half_domain_obstacle(scene, settings) is None
     except (GeometryError, ValueError, TypeError, ZeroDivisionError):

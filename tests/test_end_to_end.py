@@ -123,9 +123,10 @@ def test_half_domain_refuses_an_asymmetric_scene(insert, message):
 def test_the_domain_is_chosen_from_the_scene(insert, mesh, domain):
     chosen = config.from_mapping({"insert": insert, "mesh": mesh})
     assert chosen.domain == domain
-    # the dilatancy follows the scene; both keeps the full domain unless asked (docs/usage.md)
-    assert config.from_mapping({"insert": insert, "mesh": mesh, "run": {"model": "dilatancy"}}).domain == domain
-    assert config.from_mapping({"insert": insert, "mesh": mesh, "run": {"model": "both"}}).domain == "full"
+    # every model follows the scene (docs/usage.md: the dilatancy's and both's Q
+    # on the half domain are those of the full one)
+    for model in ("dilatancy", "nonlocal", "both"):
+        assert config.from_mapping({"insert": insert, "mesh": mesh, "run": {"model": model}}).domain == domain
     # the saved configuration keeps the choice, so a resumed run meshes alike
     assert config.from_mapping(chosen.to_mapping()).mesh.half is (domain == "half")
 
