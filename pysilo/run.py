@@ -1,8 +1,9 @@
 """Launch granularInterFoam on a case: serial or MPI, with progress, a
 divergence watch, and resumable interruption.
 
-On Ctrl-C the solver is asked to write its current time and stop (OpenFOAM's
-stopAtWriteNow signal), so the case is left consistent and `resume=True`
+On Ctrl-C the solver is asked to write its current time and stop (a stop
+file that its `abort` function object watches), so the case is left
+consistent and `resume=True`
 continues from its latest time. A time folder left incomplete by a hard kill
 is removed before resuming.
 """
@@ -33,8 +34,11 @@ from .fields import complete_field_times, grain_mass_table, times
 
 logger = logging.getLogger(__name__)
 
-#: the signal templates/common/system/controlDict makes "write now and stop"
-WRITE_NOW_SIGNAL = signal.SIGUSR1
+#: the file whose presence makes the solver write its time and stop at the
+#: next step (the `abort` function object of templates/common/system/controlDict);
+#: a signal handler, OpenFOAM's stopAtWriteNow, can deadlock the solver when it
+#: arrives inside malloc (seen: the solver hung in a futex wait)
+STOP_FILE = "pysilo.stop"
 
 
 class RunError(RuntimeError):
@@ -141,6 +145,7 @@ def run_case(
     else:
         command = [solver]
 
+    (case / STOP_FILE).unlink(missing_ok=True)
     log_path = case / "log.solver"
     mode = "a" if resume and log_path.exists() else "w"
     logger.info("%s: %s from t = %g to %g", case, " ".join(command), start, end)
@@ -176,7 +181,7 @@ def run_case(
                     bar.update(reached)
                     if stop_when is not None and stop_when(reached):
                         status = "converged"
-                        _write_and_stop(proc, log)
+                        _write_and_stop(proc, log, case)
                         break
                 if "FOAM FATAL" in line:
                     fatal.append(line)
@@ -191,7 +196,7 @@ def run_case(
                     raise KeyboardInterrupt
         except KeyboardInterrupt:
             status = "interrupted"
-            _write_and_stop(proc, log)
+            _write_and_stop(proc, log, case)
         finally:
             if proc.poll() is None and status not in ("interrupted", "converged"):
                 # an error of our own mid-run: the solver must not be left
@@ -428,9 +433,12 @@ class _HangGuard:
         self._thread.join()
 
 
-def _write_and_stop(proc: subprocess.Popen, log) -> None:
-    """Make the solver write its current time and stop (stopAtWriteNowSignal)."""
-    _signal(proc, WRITE_NOW_SIGNAL)
+def _write_and_stop(proc: subprocess.Popen, log, case: Path) -> None:
+    """Make the solver write its time at its next step and stop."""
+    if STOP_FILE in (Path(case) / "system" / "controlDict").read_text():
+        (Path(case) / STOP_FILE).touch()
+    else:  # a case rendered before the stop file: its controlDict sets the signal
+        _signal(proc, signal.SIGUSR1)
     try:
         for line in proc.stdout:  # let it write and stop
             log.write(line)
