@@ -11,7 +11,7 @@ from foamlib import FoamFile
 from . import config as config_module
 from . import foam
 from .config import RunConfig
-from .mesh import MeshQuality, check, mesh_values, refuse_unusable_mesh, write_insert_surface
+from .mesh import MeshQuality, check, mesh_values, refuse_unusable_mesh, write_surfaces
 from .numerics import Output, silo_numerics, transport_values
 from .templating import render_case
 
@@ -74,7 +74,7 @@ def write_case(config: RunConfig, case: Path, force: bool = False, solver: str =
     """
     config.validate()
     case = fresh_folder(case, force)
-    layers = ["common", "silo"] + (["silo_insert"] if config.scene.has_insert else [])
+    layers = ["common", "silo"] + (["silo_insert"] if config.scene.cut else [])
     if config.has_spin_up:
         # the spin-up's case is the base model's, to spin_up; the extension's
         # dictionaries wait in EXTENSION_DIR for switch_to_extension
@@ -91,8 +91,7 @@ def write_case(config: RunConfig, case: Path, force: bool = False, solver: str =
             # written from spin_up on, so that end_time is a written time too
             extension["write_interval"] = _dividing(config.end_time - config.spin_up_time, extension["write_interval"])
         render_case(layers, case / EXTENSION_DIR, extension)
-    if config.scene.has_insert:
-        write_insert_surface(config.scene, case / "constant" / "triSurface" / "insert.stl", float(values["thickness"]))
+    write_surfaces(config.scene, case / "constant" / "triSurface", float(values["thickness"]))
     config_module.save(config, case / CONFIG_NAME)
     (case / "case.foam").touch()
     prepare(case)

@@ -15,7 +15,7 @@ from . import post as post_module
 from . import run as run_module
 from .config import ConfigError
 from .foam import FoamError
-from .mesh_error import MeshError, mesh_error
+from .mesh_error import MeshError, measured_silo, mesh_error
 from .results import Results
 
 
@@ -109,6 +109,11 @@ def _print_results(folder: Path, results: Results) -> None:
             f"{100 * error.signed:+.1f}% from the converged mesh's {error.reference:.2f}{spread} "
             f"({error.kind}; docs/resolution.md); this case at that error: Q = {q.Q / (1 + error.signed):.2f}"
         )
+    elif not measured_silo(results.config.scene.silo):
+        print(
+            "  mesh error: not measured for this silo (the resolution ladder, benchmarks/speed_vs_error.py, "
+            "ran the reference silo); a run at a finer mesh (--resolution, mesh.orifice_refinement) bounds it"
+        )
     if results.spin_up_end > 0:
         print(f"  the base model ran to t = {results.spin_up_end:g} before {results.model} took over (run.spin_up)")
     print(f"  pictures: {', '.join(str(folder / p) for p in results.pictures)}")
@@ -116,6 +121,8 @@ def _print_results(folder: Path, results: Results) -> None:
 
 def _mesh_error(results: Results) -> MeshError | None:
     mesh = results.config.mesh
+    if not measured_silo(results.config.scene.silo):
+        return None
     return mesh_error(
         results.config.scene.insert.shape,
         results.model,

@@ -1,7 +1,8 @@
 """Silo and insert geometry (docs/model.md): shapes, exact areas, validation. No I/O.
 
 Lengths are in particle diameters d. The silo is [0, width] x [0, height]
-with a centred orifice in its base; an insert is a closed shape inside it.
+with a centred orifice in its base, flat or a symmetric hopper; an insert is
+a closed shape inside it.
 """
 
 from __future__ import annotations
@@ -28,6 +29,10 @@ class Silo:
     height: float = 150.0
     fill_height: float = 135.0
     orifice: float = REFERENCE_ORIFICE
+    hopper_angle: float = 90.0
+    """The hopper walls' half-angle from the vertical, in degrees: the base
+    rises in straight lines from the orifice's edges to the side walls. 90 is
+    a flat base."""
 
     def validate(self) -> None:
         for name in ("width", "height", "fill_height", "orifice"):
@@ -38,6 +43,71 @@ class Silo:
             raise GeometryError(
                 f"silo.fill_height = {self.fill_height} must be below silo.height = {self.height} (air above the fill)"
             )
+        angle = self.hopper_angle
+        if isinstance(angle, bool) or not isinstance(angle, (int, float)) or not 0 < angle <= 90:
+            raise GeometryError(
+                f"silo.hopper_angle = {angle!r} must be a half-angle from the vertical in (0, 90] degrees "
+                "(90: a flat base)"
+            )
+        if self.hopper_height >= self.fill_height:
+            raise GeometryError(
+                f"silo.hopper_angle = {angle:g} puts the hopper's top at y = {self.hopper_height:g}, at or above "
+                f"silo.fill_height = {self.fill_height:g}; the hopper must be below the fill (a wider angle, "
+                "or a higher fill)"
+            )
+
+    @property
+    def has_hopper(self) -> bool:
+        return self.hopper_angle < 90.0
+
+    @property
+    def hopper_height(self) -> float:
+        """Where the hopper walls meet the side walls (0 for a flat base)."""
+        if not self.has_hopper:
+            return 0.0
+        return 0.5 * (self.width - self.orifice) / math.tan(math.radians(self.hopper_angle))
+
+    def base_height(self, x: NDArray[np.float64] | float) -> NDArray[np.float64]:
+        """The height of the base (the hopper wall, or 0) at x."""
+        o0, o1 = self.orifice_span
+        beside = np.maximum(np.maximum(o0 - np.asarray(x, float), np.asarray(x, float) - o1), 0.0)
+        if not self.has_hopper:
+            return np.zeros_like(beside)
+        return beside / math.tan(math.radians(self.hopper_angle))
+
+    @property
+    def area(self) -> float:
+        """The silo's area: its box less what the hopper walls cut off."""
+        return self.width * self.height - 0.5 * (self.width - self.orifice) * self.hopper_height
+
+    def base_outline(self) -> NDArray[np.float64]:
+        """The base as a polyline from the left wall to the right: the hopper
+        walls (if any) and the orifice."""
+        o0, o1 = self.orifice_span
+        h = self.hopper_height
+        return np.array([(0.0, h), (o0, 0.0), (o1, 0.0), (self.width, h)])
+
+    def hopper_outlines(self, margin: float = 1.0) -> list[NDArray[np.float64]]:
+        """The solid below each hopper wall as a counter-clockwise triangle
+        whose sloped side is the wall, continued `margin` (in the silo's
+        widths) beyond the base and the side wall so that the triangle's
+        other sides lie outside the silo. None for a flat base."""
+        if not self.has_hopper:
+            return []
+        o0, o1 = self.orifice_span
+        h = self.hopper_height
+        reach = margin * self.width
+        outlines = []
+        for edge, side in ((o0, 0.0), (o1, self.width)):
+            direction = np.array([side - edge, h]) / math.hypot(side - edge, h)
+            low = np.array([edge, 0.0]) - reach * direction
+            high = np.array([side, h]) + reach * direction
+            corner = np.array([high[0], low[1]])
+            triangle = np.array([low, high, corner])
+            if _signed_area(triangle) < 0:
+                triangle = triangle[::-1]
+            outlines.append(triangle)
+        return outlines
 
     @property
     def axis(self) -> float:
@@ -166,6 +236,15 @@ class Insert:
                 f"insert reaches down to y = {y0:g}: it overlaps {where}; its lowest "
                 f"point must be above the base (insert.gap > 0)"
             )
+        outline = self.outline()
+        below = outline[:, 1] - silo.base_height(outline[:, 0])
+        if silo.has_hopper and below.min() <= 0.0:
+            lowest = outline[int(np.argmin(below))]
+            raise GeometryError(
+                f"insert reaches the hopper wall at ({lowest[0]:g}, {lowest[1]:g}) (silo.hopper_angle = "
+                f"{silo.hopper_angle:g}): it must lie above the hopper walls; raise it (insert.top or insert.gap) "
+                "or narrow it"
+            )
         if y1 > silo.fill_height:
             raise GeometryError(
                 f"insert's top at y = {y1:g} sits above the fill (silo.fill_height = "
@@ -212,6 +291,16 @@ class Scene:
     def has_insert(self) -> bool:
         return self.insert.shape != "none"
 
+    @property
+    def cut(self) -> bool:
+        """Whether the mesh has surfaces cut out of the box (an insert or hopper walls)."""
+        return self.has_insert or self.silo.has_hopper
+
+    def insert_clearance(self) -> float:
+        """The insert's least distance to the base (the flat base or the
+        hopper walls, across the orifice too): what the mesh must resolve."""
+        return polyline_distance(self.insert.outline(), self.silo.base_outline(), closed=True)
+
 
 def cell_size(silo: Silo, cells_across: int) -> float:
     """Uniform cell size for `cells_across` cells over the silo's width, validated."""
@@ -226,6 +315,26 @@ def cell_size(silo: Silo, cells_across: int) -> float:
             f"the orifice; at least {MIN_CELLS_ACROSS_ORIFICE} are needed (resolution >= {needed})"
         )
     return dx
+
+
+def polyline_distance(a: NDArray[np.float64], b: NDArray[np.float64], closed: bool = False) -> float:
+    """The least distance between polyline `a` (a closed polygon if
+    `closed`) and polyline `b`, which do not cross."""
+
+    def segments(points: NDArray[np.float64], loop: bool) -> tuple[NDArray, NDArray]:
+        ends = np.roll(points, -1, axis=0) if loop else points[1:]
+        return (points if loop else points[:-1]), ends
+
+    def nearest(points: NDArray, starts: NDArray, ends: NDArray) -> float:
+        edge = ends - starts
+        length2 = np.maximum(np.einsum("ij,ij->i", edge, edge), 1e-300)
+        rel = points[:, None, :] - starts[None, :, :]
+        t = np.clip(np.einsum("pij,ij->pi", rel, edge) / length2, 0.0, 1.0)
+        gap = rel - t[:, :, None] * edge[None, :, :]
+        return float(np.sqrt(np.einsum("pij,pij->pi", gap, gap)).min())
+
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return min(nearest(a, *segments(b, False)), nearest(b, *segments(a, closed)))
 
 
 def _require_positive(name: str, value: float) -> None:

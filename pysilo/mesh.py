@@ -2,7 +2,8 @@
 
 Route (chosen on measurements, docs/meshing.md): blockMesh
 makes the silo in three block columns, so the orifice is an exact patch; with
-an insert, snappyHexMesh cuts the insert (an extruded STL prism) out of a
+an insert or hopper walls, snappyHexMesh cuts the insert and the solid under
+each hopper wall (extruded STL prisms) out of a
 one-cell-thick mesh of cubic cells, refined `refinement` levels next to it
 and, before it snaps, in the orifice's boxes; extrudeMesh then rebuilds a
 one-layer 2D mesh from the back face. That keeps
@@ -107,8 +108,10 @@ def mesh_values(scene: Scene, settings: MeshSettings) -> dict[str, object]:
         "n_side": n_side,
         "n_orifice": n_orifice,
         "n_y": n_y,
-        "thickness": dx if scene.has_insert else 1.0,
+        "thickness": dx if scene.cut else 1.0,
+        "cut": scene.cut,
         "insert": scene.has_insert,
+        "hopper": silo.has_hopper,
         "refinement": settings.refinement,
         "orifice_levels": settings.orifice_refinement + settings.edge_refinement,  # boxes, then edges
         "orifice_boxes": orifice_boxes(scene, settings),
@@ -116,11 +119,12 @@ def mesh_values(scene: Scene, settings: MeshSettings) -> dict[str, object]:
         "location_in_mesh": (0.4123 * dx, n_y * dx - 0.5871 * dx),
     }
     if scene.has_insert:
-        x0, x1, y0, _ = scene.insert.bounds()
-        if y0 < dx:
+        clearance = scene.insert_clearance()
+        if clearance < dx:
+            base = "the hopper walls" if silo.has_hopper else "the base"
             raise GeometryError(
-                f"insert's lowest point at y = {y0:g} is less than one cell ({dx:g}) above "
-                "the base: the gap would not be resolved; raise insert.gap or the resolution"
+                f"the insert comes within {clearance:g} of {base}, less than one cell ({dx:g}): "
+                "the gap would not be resolved; raise insert.gap or the resolution"
             )
     return values
 
@@ -170,21 +174,32 @@ UNUSABLE_MESH = re.compile(r"\*\*\*Zero or negative cell volume detected[^\n]*")
 
 
 def refuse_unusable_mesh(case: Path, scene: Scene, settings: MeshSettings) -> None:
-    """Raise GeometryError where the insert's cut cells in the orifice's
-    refinement include one no solver can use (checkMesh's negative volumes);
-    the solver would fail at its first step."""
-    if not insert_meets_refinement(scene, settings):
+    """Raise GeometryError where the cut cells in the orifice's refinement
+    (the insert's, where the boxes reach it, and the hopper walls', which
+    meet the orifice) include one no solver can use (checkMesh's negative
+    volumes); the solver would fail at its first step."""
+    if not (insert_meets_refinement(scene, settings) or scene.silo.has_hopper):
         return
     text = foam.run(["checkMesh", "-constant"], case, log_name="checkMesh").read_text()
     errors = [m.group(0).strip("* ") for m in UNUSABLE_MESH.finditer(text)]
-    if errors:
+    if not errors:
+        return
+    refinement = (
+        f"the orifice's refinement (mesh.orifice_refinement = {settings.orifice_refinement}, "
+        f"mesh.edge_refinement = {settings.edge_refinement})"
+    )
+    if insert_meets_refinement(scene, settings):
         insert = scene.insert
         raise GeometryError(
             f"the mesh of {case} is unusable ({'; '.join(errors)}; log.checkMesh): the insert "
             f"({insert.shape}, width {insert.size()[0]:g}, lowest point at y = {insert.bottom:g}) lies in "
-            f"the orifice's refinement (mesh.orifice_refinement = {settings.orifice_refinement}, "
-            f"mesh.edge_refinement = {settings.edge_refinement}); raise the insert or lower the refinement"
+            f"{refinement}; raise the insert or lower the refinement"
         )
+    raise GeometryError(
+        f"the mesh of {case} is unusable ({'; '.join(errors)}; log.checkMesh): the hopper walls "
+        f"(silo.hopper_angle = {scene.silo.hopper_angle:g}) meet {refinement}; change the angle, "
+        "the resolution or the refinement"
+    )
 
 
 def half_domain_obstacle(scene: Scene, settings: MeshSettings) -> str | None:
@@ -240,24 +255,36 @@ def cell_count(case: Path) -> int:
     return int(found.group(1))
 
 
-def write_insert_surface(scene: Scene, path: Path, thickness: float) -> Path:
-    """The insert as a closed STL prism through (and beyond) the mesh's thickness."""
-    outline = scene.insert.outline()
+def write_surfaces(scene: Scene, folder: Path, thickness: float) -> list[Path]:
+    """The insert (insert.stl) and the solids under the hopper walls
+    (hopper.stl), each a closed STL prism through (and beyond) the mesh's
+    thickness, in `folder`."""
+    written = []
+    if scene.has_insert:
+        written.append(write_prisms([scene.insert.outline()], Path(folder) / "insert.stl", "insert", thickness))
+    if scene.silo.has_hopper:
+        written.append(write_prisms(scene.silo.hopper_outlines(), Path(folder) / "hopper.stl", "hopper", thickness))
+    return written
+
+
+def write_prisms(outlines: list[NDArray[np.float64]], path: Path, name: str, thickness: float) -> Path:
+    """Closed STL prisms of counter-clockwise `outlines`, one solid `name`."""
     z0, z1 = -0.5 * thickness, 1.5 * thickness
     triangles: list[tuple[NDArray[np.float64], ...]] = []
-    n = len(outline)
-    for i in range(n):
-        a, b = outline[i], outline[(i + 1) % n]
-        pa0, pb0 = np.array([*a, z0]), np.array([*b, z0])
-        pa1, pb1 = np.array([*a, z1]), np.array([*b, z1])
-        triangles += [(pa0, pb0, pb1), (pa0, pb1, pa1)]
-    for i, j, k in _triangulate(outline):
-        bottom = [np.array([*outline[m], z0]) for m in (i, k, j)]
-        top = [np.array([*outline[m], z1]) for m in (i, j, k)]
-        triangles += [tuple(bottom), tuple(top)]
+    for outline in outlines:
+        n = len(outline)
+        for i in range(n):
+            a, b = outline[i], outline[(i + 1) % n]
+            pa0, pb0 = np.array([*a, z0]), np.array([*b, z0])
+            pa1, pb1 = np.array([*a, z1]), np.array([*b, z1])
+            triangles += [(pa0, pb0, pb1), (pa0, pb1, pa1)]
+        for i, j, k in _triangulate(outline):
+            bottom = [np.array([*outline[m], z0]) for m in (i, k, j)]
+            top = [np.array([*outline[m], z1]) for m in (i, j, k)]
+            triangles += [tuple(bottom), tuple(top)]
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    lines = ["solid insert"]
+    lines = [f"solid {name}"]
     for tri in triangles:
         normal = np.cross(tri[1] - tri[0], tri[2] - tri[0])
         normal = normal / max(np.linalg.norm(normal), 1e-300)
@@ -266,7 +293,7 @@ def write_insert_surface(scene: Scene, path: Path, thickness: float) -> Path:
         lines += [f"      vertex {p[0]:.12g} {p[1]:.12g} {p[2]:.12g}" for p in tri]
         lines.append("    endloop")
         lines.append("  endfacet")
-    lines.append("endsolid insert")
+    lines.append(f"endsolid {name}")
     path.write_text("\n".join(lines) + "\n")
     return path
 
@@ -277,9 +304,13 @@ class MeshQuality:
     ok: bool
     max_non_orthogonality: float
     insert_area: float
-    """The area the mesh leaves out for the insert."""
+    """The area the mesh leaves out for the insert (the box's area less the
+    cells' and the exact area under the hopper walls)."""
     insert_area_error: float
     """|meshed - exact| / exact insert area (0 without an insert)."""
+    area_error: float
+    """|cells' area - exact silo area| / exact silo area (the silo less its
+    insert and what its hopper walls cut off)."""
     min_volume_ratio: float
     """The smallest cell's volume over the largest's: a sliver of a cut cell
     shows here long before checkMesh fails."""
@@ -293,17 +324,42 @@ def check(case: Path, scene: Scene, half: bool = False) -> MeshQuality:
     non_ortho = re.search(r"Mesh non-orthogonality Max:\s*([0-9.eE+-]+)", text)
     volumes = cell_volumes(case)
     width, height, thickness = _extent(case)
-    hole = width * height - volumes.sum() / thickness
-    exact = scene.insert.exact_area() * (0.5 if half else 1.0)
+    share = 0.5 if half else 1.0
+    silo = scene.silo
+    hopper_area = share * 0.5 * (silo.width - silo.orifice) * silo.hopper_height
+    meshed = volumes.sum() / thickness
+    hole = width * height - hopper_area - meshed
+    exact = scene.insert.exact_area() * share
     error = abs(hole - exact) / exact if exact > 0 else abs(hole)
+    exact_silo = width * height - hopper_area - exact
     return MeshQuality(
         cells=cells,
         ok="Mesh OK." in text,
         max_non_orthogonality=float(non_ortho.group(1)) if non_ortho else 0.0,
         insert_area=float(hole),
         insert_area_error=float(error),
+        area_error=float(abs(meshed - exact_silo) / exact_silo),
         min_volume_ratio=float(volumes.min() / volumes.max()),
     )
+
+
+def patch_areas(case: Path) -> dict[str, float]:
+    """Each boundary patch's area, from the mesh's points and faces."""
+    polymesh = Path(case) / "constant" / "polyMesh"
+    points = np.asarray(FoamFile(polymesh / "points")[None], dtype=float)
+    faces = FoamFile(polymesh / "faces")[None]
+    if isinstance(faces, tuple):  # faceCompactList: offsets, then point labels
+        offsets, labels = faces
+        faces = [labels[offsets[i] : offsets[i + 1]] for i in range(len(offsets) - 1)]
+    areas = {}
+    for name, patch in dict(FoamFile(polymesh / "boundary")[None]).items():
+        start, count = int(patch["startFace"]), int(patch["nFaces"])
+        total = 0.0
+        for face in faces[start : start + count]:
+            corners = points[np.asarray(face)]
+            total += 0.5 * float(np.linalg.norm(np.cross(corners, np.roll(corners, -1, axis=0)).sum(axis=0)))
+        areas[name] = total
+    return areas
 
 
 def _extent(case: Path) -> NDArray[np.float64]:

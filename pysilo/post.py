@@ -258,7 +258,8 @@ def contour_plots(case: Path, config: RunConfig, time: str, out_dir: Path) -> li
         if name == "static":
             bar.set_ticks([0.25, 0.75], labels=["flowing", "static"])
         silo = config.scene.silo
-        ax.plot([0, 0, silo.width, silo.width], [silo.height, 0, 0, silo.height], "k-", lw=1)
+        base = silo.base_outline()
+        ax.plot([0, *base[:, 0], silo.width], [silo.height, *base[:, 1], silo.height], "k-", lw=1)
         o0, o1 = silo.orifice_span
         ax.plot([o0, o1], [0, 0], color="white", lw=2)
         if config.scene.has_insert:

@@ -30,7 +30,7 @@ from . import config as config_module
 from . import pipeline, run
 from . import results as results_module
 from .config import MODELS
-from .mesh_error import known_dt_error, known_error
+from .mesh_error import known_dt_error, known_error, measured_silo
 from .numerics import silo_numerics
 from .results import Results
 from .rheology import MuIParameters
@@ -291,7 +291,9 @@ def case_row(spec: CaseSpec, results: Results) -> dict[str, Any]:
             config.mesh.cells_across,
             config.mesh.orifice_refinement,
             config.mesh.edge_refinement,
-        ),
+        )
+        if measured_silo(config.scene.silo)
+        else None,
         # measured by benchmarks/timestep_study.py for the default numerics
         "Q_dt_error": _dt_error(config),
     }
@@ -301,13 +303,15 @@ def _dt_error(config: config_module.RunConfig) -> float | None:
     """The time-step error measured for these settings: only for the default
     coupling and the default rheology, each model's own (the time-step
     study's `granular` variant for base, the model's name for the others)
-    on its mesh, at its maximum dt and Courant limit."""
+    on its mesh, at its maximum dt and Courant limit, in the reference silo."""
     coupling = ("momentum_predictor", "consistent", "consistent_max_ratio", "max_viscous_number", "ddt_phi_coeff")
     defaults = silo_numerics(config.model)
     if any(getattr(config.numerics, key) != getattr(defaults, key) for key in coupling):
         return None
     if config.rheology != MuIParameters():
         return None  # measured for the default material and regularisation
+    if not measured_silo(config.scene.silo):
+        return None
     return known_dt_error(
         config.mesh.cells_across,
         config.numerics.max_delta_t,

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from matplotlib.path import Path as MplPath
 
 from pysilo.geometry import GeometryError, Insert, Scene, Silo, _signed_area, cell_size
 
@@ -87,6 +88,11 @@ def test_bad_inserts_are_named(insert, message):
         (Silo(orifice=-1.0), "silo.orifice = -1.0"),
         (Silo(fill_height=160.0), "silo.fill_height = 160.0 must be below silo.height"),
         (Silo(orifice=200.0), "must be less than silo.width"),
+        (Silo(hopper_angle=0.0), r"silo.hopper_angle = 0.0 must be a half-angle from the vertical in \(0, 90\]"),
+        (Silo(hopper_angle=-30.0), r"silo.hopper_angle = -30.0 must be .* in \(0, 90\]"),
+        (Silo(hopper_angle=120.0), r"silo.hopper_angle = 120.0 must be .* in \(0, 90\]"),
+        (Silo(hopper_angle="steep"), r"silo.hopper_angle = 'steep' must be"),
+        (Silo(hopper_angle=20.0), "puts the hopper's top at y = 193.182, at or above silo.fill_height = 135"),
     ],
 )
 def test_bad_silos_are_named(silo, message):
@@ -100,3 +106,27 @@ def test_resolution_needs_eight_cells_across_the_orifice():
         cell_size(Silo(), 64)
     with pytest.raises(GeometryError, match="positive whole number"):
         cell_size(Silo(), 0)
+
+
+def test_hopper_walls_rise_from_the_orifice_to_the_side_walls():
+    silo = Silo(hopper_angle=30.0)
+    o0, o1 = silo.orifice_span
+    assert silo.hopper_height == pytest.approx(o0 * math.sqrt(3))
+    assert silo.base_height(np.array([0.0, o0, 75.0, o1, 150.0])) == pytest.approx(
+        [silo.hopper_height, 0, 0, 0, silo.hopper_height]
+    )
+    assert silo.area == pytest.approx(150 * 150 - o0 * silo.hopper_height)
+    # each solid's triangle holds its corner of the box, its sloped side on the wall
+    for triangle, corner in zip(silo.hopper_outlines(), [(0.0, 0.0), (150.0, 0.0)]):
+        assert MplPath(triangle).contains_point(corner)
+        assert not MplPath(triangle).contains_point((75.0, 1.0))
+        assert not MplPath(triangle).contains_point((corner[0], silo.hopper_height + 0.1))
+    assert Silo().hopper_height == 0.0 and Silo().hopper_outlines() == []
+
+
+def test_an_insert_through_a_hopper_wall_is_refused():
+    # the square's lower left corner is below the 30 degree wall
+    insert = Insert(shape="square", width=10.0, height=10.0, x=30.0, top=None, gap=60.0)
+    with pytest.raises(GeometryError, match=r"insert reaches the hopper wall at \(25, 60\) .*hopper_angle = 30"):
+        Scene(silo=Silo(hopper_angle=30.0), insert=insert).validate()
+    Scene(silo=Silo(), insert=insert).validate()

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from foamlib import FoamFile
 from matplotlib.path import Path
 
 from pysilo import case, config, mesh
@@ -155,3 +156,47 @@ def test_an_unusable_mesh_is_refused_before_the_run(tmp_path, monkeypatch):
     high = config.from_mapping({"insert": {"shape": "diamond", "top": None, "gap": 60.0}})
     assert not mesh.insert_meets_refinement(high.scene, high.mesh)
     mesh.refuse_unusable_mesh(tmp_path, high.scene, high.mesh)
+
+
+@pytest.mark.parametrize("angle, shape", [(30.0, "none"), (60.0, "diamond")])
+def test_hopper_walls_are_cut_exactly_and_leave_the_orifice_exact(tmp_path, foam_env, angle, shape):
+    c = config.from_mapping({"silo": {"hopper_angle": angle}, "insert": {"shape": shape}})
+    folder = case.write_case(c, tmp_path / f"hopper-{angle:g}")
+    quality = case.mesh_quality(c, folder)
+    assert quality.ok
+    assert quality.max_non_orthogonality < 30
+    silo = c.scene.silo
+    # the half domain: the cells' area is the half silo's less its hopper and insert
+    assert quality.area_error < 1e-6
+    if shape != "none":
+        assert quality.insert_area_error < 1e-3
+    areas = mesh.patch_areas(folder)
+    thickness = float(np.ptp(np.asarray(FoamFile(folder / "constant" / "polyMesh" / "points")[None])[:, 2]))
+    assert areas["outlet"] == pytest.approx(0.5 * silo.orifice * thickness, rel=1e-5)
+    wall = np.hypot(silo.orifice_span[0], silo.hopper_height)
+    assert areas["hopper"] == pytest.approx(wall * thickness, rel=1e-5)
+    assert areas["walls"] == pytest.approx((c.scene.silo.height - silo.hopper_height) * thickness, rel=1e-5)
+    # no cell below the hopper wall
+    centres = cell_centres(folder)
+    assert (centres[:, 1] > silo.base_height(centres[:, 0])).all()
+    # the orifice's cells as fine as the flat silo's: the same outlet faces
+    flat = config.from_mapping({"insert": {"shape": shape}})
+    flat_folder = case.write_case(flat, tmp_path / "flat")
+    assert _faces(folder, "outlet") == _faces(flat_folder, "outlet")
+
+
+def _faces(folder, patch: str) -> int:
+    boundary = (folder / "constant" / "polyMesh" / "boundary").read_text()
+    return int(boundary[boundary.index(patch) :].split("nFaces")[1].split(";")[0])
+
+
+def test_an_insert_near_a_hopper_wall_is_refused_before_meshing():
+    # a square whose lower left corner is half a cell off the 45 degree wall
+    dx = 150 / 128
+    corner_x = 40.0
+    wall = 75 - 9.375 / 2 - corner_x  # the wall's height there
+    corner_y = wall + 0.5 * dx * np.sqrt(2)
+    near = {"shape": "square", "width": 10, "height": 10, "x": corner_x + 5, "gap": corner_y}
+    with pytest.raises(config.ConfigError, match="comes within 0.585937 of the hopper walls, less than one cell"):
+        config.from_mapping({"silo": {"hopper_angle": 45.0}, "insert": near})
+    config.from_mapping({"silo": {"hopper_angle": 45.0}, "insert": {**near, "gap": corner_y + 2 * dx}})
