@@ -15,7 +15,7 @@ from . import post as post_module
 from . import run as run_module
 from .config import ConfigError
 from .foam import FoamError
-from .mesh_error import MeshError, measured_silo, mesh_error
+from .mesh_error import MeshError, measured_scene, mesh_error
 from .results import Results
 
 
@@ -50,8 +50,13 @@ def _config(args: argparse.Namespace) -> config_module.RunConfig:
         if not path.is_file():
             raise ConfigError(f"configuration file {path} does not exist")
         data = config_module.read_mapping(path)
-    insert = data.setdefault("insert", {})
     if args.shape is not None:
+        if "inserts" in data:
+            raise ConfigError(
+                f"--shape {args.shape} sets the one insert, but {args.config} lists several (inserts); "
+                "change their shapes in the file"
+            )
+        insert = data.setdefault("insert", {})
         insert["shape"] = args.shape
         insert.pop("vertices", None)
     if args.resolution is not None:
@@ -97,7 +102,9 @@ def _print_results(folder: Path, results: Results) -> None:
     print(
         f"{folder}: Q = {q.Q:.3f} +- {q.uncertainty:.3f} (fit over t in "
         f"[{q.window[0]:.1f}, {q.window[1]:.1f}]); static fraction {s.total:.4f} "
-        f"(above the insert {s.above_insert:.4f}, elsewhere {s.rest:.4f}) at t = {s.time:g}; "
+        f"(above the insert {s.above_insert:.4f}"
+        + "".join(f"; above insert {k} {share:.4f}" for k, share in enumerate(s.above_each, start=1))
+        + f", elsewhere {s.rest:.4f}) at t = {s.time:g}; "
         f"{results.cells} cells ({results.config.domain} domain)"
         + (f", {cost.steps} steps on {cost.ranks} rank(s), wall time {cost.wall_time:.0f} s" if cost else "")
     )
@@ -109,10 +116,11 @@ def _print_results(folder: Path, results: Results) -> None:
             f"{100 * error.signed:+.1f}% from the converged mesh's {error.reference:.2f}{spread} "
             f"({error.kind}; docs/resolution.md); this case at that error: Q = {q.Q / (1 + error.signed):.2f}"
         )
-    elif not measured_silo(results.config.scene.silo):
+    elif not measured_scene(results.config.scene):
         print(
-            "  mesh error: not measured for this silo (the resolution ladder, benchmarks/speed_vs_error.py, "
-            "ran the reference silo); a run at a finer mesh (--resolution, mesh.orifice_refinement) bounds it"
+            "  mesh error: not measured for this scene (the resolution ladder, benchmarks/speed_vs_error.py, "
+            "ran the reference silo with one insert); a run at a finer mesh (--resolution, "
+            "mesh.orifice_refinement) bounds it"
         )
     if results.spin_up_end > 0:
         print(f"  the base model ran to t = {results.spin_up_end:g} before {results.model} took over (run.spin_up)")
@@ -121,7 +129,7 @@ def _print_results(folder: Path, results: Results) -> None:
 
 def _mesh_error(results: Results) -> MeshError | None:
     mesh = results.config.mesh
-    if not measured_silo(results.config.scene.silo):
+    if not measured_scene(results.config.scene):
         return None
     return mesh_error(
         results.config.scene.insert.shape,

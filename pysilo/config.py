@@ -4,6 +4,7 @@ File form (YAML or TOML), every key optional:
 
     silo:     {width: 150, height: 150, fill_height: 135, orifice: 9.375}
     insert:   {shape: diamond, width: 9.375, height: 9.375, x: 75, top: 75}
+    inserts:  [{shape: diamond, x: 50, top: 75}, {shape: circle, x: 100, top: 60}]   # instead: several
     mesh:     {cells_across: 128, refinement: 1}
     rheology: {mu_s: 0.62, dmu: 0.48, I_0: 0.6, eta_max: 1800, phi_max: 0.6, ...}
     numerics: {momentum_predictor: false, max_co: 0.5, max_delta_t: 0.02, ...}
@@ -170,12 +171,21 @@ class RunConfig:
         return self
 
     def to_mapping(self) -> dict[str, Any]:
-        insert = dataclasses.asdict(self.scene.insert)
-        if insert["vertices"] is not None:
-            insert["vertices"] = [list(v) for v in insert["vertices"]]
+        def mapping(insert: Insert) -> dict[str, Any]:
+            values = dataclasses.asdict(insert)
+            if values["vertices"] is not None:
+                values["vertices"] = [list(v) for v in values["vertices"]]
+            return values
+
+        scene = self.scene
+        inserts = (
+            {"inserts": [mapping(i) for i in (scene.insert, *scene.more_inserts)]}
+            if scene.more_inserts
+            else {"insert": mapping(scene.insert)}
+        )
         return {
             "silo": dataclasses.asdict(self.scene.silo),
-            "insert": insert,
+            **inserts,
             "mesh": dataclasses.asdict(self.mesh),
             "rheology": dataclasses.asdict(self.rheology),
             "numerics": dataclasses.asdict(self.numerics),
@@ -192,24 +202,24 @@ class RunConfig:
 
 def from_mapping(data: Mapping[str, Any]) -> RunConfig:
     """Build and validate a RunConfig; unknown keys are errors, not ignored."""
-    sections = {"silo", "insert", "mesh", "rheology", "numerics", "run"}
+    sections = {"silo", "insert", "inserts", "mesh", "rheology", "numerics", "run"}
     unknown = set(data) - sections
     if unknown:
         raise ConfigError(f"unknown section(s) {', '.join(sorted(unknown))}; allowed: {', '.join(sorted(sections))}")
     silo = _build("silo", Silo, data.get("silo", {}))
-    insert_data = dict(data.get("insert", {}))
-    insert_data.setdefault("x", silo.axis)  # centred unless placed
-    if "gap" in insert_data and "top" not in insert_data:
-        insert_data["top"] = None
-    if insert_data.get("vertices") is not None:
-        insert_data["vertices"] = tuple(tuple(float(c) for c in v) for v in insert_data["vertices"])
+    if "inserts" in data:
+        if "insert" in data:
+            raise ConfigError("give either insert (one) or inserts (a list), not both")
+        listed = data["inserts"]
+        if not isinstance(listed, list) or not listed:
+            raise ConfigError(f"inserts = {listed!r} must be a list of one or more inserts (mappings)")
+        inserts = [_insert(f"inserts[{n}]", silo, values) for n, values in enumerate(listed, start=1)]
+    else:
+        inserts = [_insert("insert", silo, data.get("insert", {}))]
     run = dict(data.get("run", {}))
     _check_keys("run", run, {"end_time", "eta_air", "model", "stop_tolerance", "spin_up", "continuation"})
     config = RunConfig(
-        scene=Scene(
-            silo=silo,
-            insert=_build("insert", Insert, insert_data),
-        ),
+        scene=Scene(silo=silo, insert=inserts[0], more_inserts=tuple(inserts[1:])),
         mesh=_build("mesh", MeshSettings, data.get("mesh", {})),
         rheology=_build("rheology", MuIParameters, _rheology(data.get("rheology", {}))),
         numerics=_build(
@@ -223,6 +233,19 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
         continuation=run.get("continuation", RunConfig.continuation),
     )
     return config.validate()
+
+
+def _insert(section: str, silo: Silo, values: Any) -> Insert:
+    """One insert from its mapping: centred on the silo's axis unless placed."""
+    if not isinstance(values, Mapping):
+        raise ConfigError(f"{section} must be a mapping, got {values!r}")
+    values = dict(values)
+    values.setdefault("x", silo.axis)
+    if "gap" in values and "top" not in values:
+        values["top"] = None
+    if values.get("vertices") is not None:
+        values["vertices"] = tuple(tuple(float(c) for c in v) for v in values["vertices"])
+    return _build(section, Insert, values)
 
 
 def _rheology(data: Mapping[str, Any]) -> dict[str, Any]:

@@ -278,18 +278,51 @@ class Insert:
 
 @dataclass(frozen=True)
 class Scene:
-    """A silo with its insert, validated as a whole."""
+    """A silo with its inserts, validated as a whole."""
 
     silo: Silo = field(default_factory=Silo)
     insert: Insert = field(default_factory=Insert)
+    """The insert, or the first of several."""
+    more_inserts: tuple[Insert, ...] = ()
+    """The inserts after the first (a configuration's `inserts: [...]`)."""
 
     def validate(self) -> None:
         self.silo.validate()
-        self.insert.validate(self.silo)
+        if self.more_inserts and any(i.shape == "none" for i in (self.insert, *self.more_inserts)):
+            raise GeometryError("inserts: shape 'none' cannot be one of several inserts; leave it out of the list")
+        for number, insert in enumerate((self.insert, *self.more_inserts), start=1):
+            try:
+                insert.validate(self.silo)
+            except GeometryError as exc:
+                if not self.more_inserts:
+                    raise
+                raise GeometryError(f"inserts[{number}]: {exc}") from None
+        inserts = self.inserts
+        for i in range(len(inserts)):
+            for j in range(i + 1, len(inserts)):
+                if outlines_overlap(inserts[i].outline(), inserts[j].outline()):
+                    raise GeometryError(
+                        f"inserts[{i + 1}] ({inserts[i].shape} at x = {inserts[i].x:g}) and inserts[{j + 1}] "
+                        f"({inserts[j].shape} at x = {inserts[j].x:g}) overlap; move them apart (insert x, top or gap)"
+                    )
+
+    @property
+    def inserts(self) -> tuple[Insert, ...]:
+        """Every insert, the first first; none for shape 'none'."""
+        return tuple(i for i in (self.insert, *self.more_inserts) if i.shape != "none")
 
     @property
     def has_insert(self) -> bool:
         return self.insert.shape != "none"
+
+    def insert_gaps(self) -> list[tuple[int, int, float]]:
+        """(i, j, distance) of each pair of inserts (numbered from 1)."""
+        inserts = self.inserts
+        return [
+            (i + 1, j + 1, polyline_distance(inserts[i].outline(), inserts[j].outline(), closed=True, closed_b=True))
+            for i in range(len(inserts))
+            for j in range(i + 1, len(inserts))
+        ]
 
     @property
     def cut(self) -> bool:
@@ -297,9 +330,10 @@ class Scene:
         return self.has_insert or self.silo.has_hopper
 
     def insert_clearance(self) -> float:
-        """The insert's least distance to the base (the flat base or the
+        """The inserts' least distance to the base (the flat base or the
         hopper walls, across the orifice too): what the mesh must resolve."""
-        return polyline_distance(self.insert.outline(), self.silo.base_outline(), closed=True)
+        base = self.silo.base_outline()
+        return min((polyline_distance(i.outline(), base, closed=True) for i in self.inserts), default=math.inf)
 
 
 def cell_size(silo: Silo, cells_across: int) -> float:
@@ -317,9 +351,11 @@ def cell_size(silo: Silo, cells_across: int) -> float:
     return dx
 
 
-def polyline_distance(a: NDArray[np.float64], b: NDArray[np.float64], closed: bool = False) -> float:
+def polyline_distance(
+    a: NDArray[np.float64], b: NDArray[np.float64], closed: bool = False, closed_b: bool = False
+) -> float:
     """The least distance between polyline `a` (a closed polygon if
-    `closed`) and polyline `b`, which do not cross."""
+    `closed`) and polyline `b` (closed if `closed_b`), which do not cross."""
 
     def segments(points: NDArray[np.float64], loop: bool) -> tuple[NDArray, NDArray]:
         ends = np.roll(points, -1, axis=0) if loop else points[1:]
@@ -334,7 +370,35 @@ def polyline_distance(a: NDArray[np.float64], b: NDArray[np.float64], closed: bo
         return float(np.sqrt(np.einsum("pij,pij->pi", gap, gap)).min())
 
     a, b = np.asarray(a, float), np.asarray(b, float)
-    return min(nearest(a, *segments(b, False)), nearest(b, *segments(a, closed)))
+    return min(nearest(a, *segments(b, closed_b)), nearest(b, *segments(a, closed)))
+
+
+def outlines_overlap(a: NDArray[np.float64], b: NDArray[np.float64]) -> bool:
+    """Whether two closed polygons share area: an edge of one crosses an
+    edge of the other, or one lies inside the other."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    p, p2 = a, np.roll(a, -1, axis=0)
+    q, q2 = b, np.roll(b, -1, axis=0)
+
+    def orient(o, e, c):
+        return (e[..., 0] - o[..., 0]) * (c[..., 1] - o[..., 1]) - (e[..., 1] - o[..., 1]) * (c[..., 0] - o[..., 0])
+
+    P, P2, Q, Q2 = p[:, None], p2[:, None], q[None, :], q2[None, :]
+    crossing = (orient(Q, Q2, P) * orient(Q, Q2, P2) < 0) & (orient(P, P2, Q) * orient(P, P2, Q2) < 0)
+    if crossing.any():
+        return True
+    return _inside(a[0], b) or _inside(b[0], a)
+
+
+def _inside(point: NDArray[np.float64], polygon: NDArray[np.float64]) -> bool:
+    """Even-odd rule: whether `point` is inside the closed `polygon`."""
+    x, y = point
+    xs, ys = polygon[:, 0], polygon[:, 1]
+    xs2, ys2 = np.roll(xs, -1), np.roll(ys, -1)
+    straddle = (ys > y) != (ys2 > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cross_x = xs + (y - ys) * (xs2 - xs) / (ys2 - ys)
+    return bool(np.count_nonzero(straddle & (x < cross_x)) % 2)
 
 
 def _require_positive(name: str, value: float) -> None:

@@ -29,6 +29,10 @@ from .fields import cell_volumes
 from .geometry import GeometryError, Scene, cell_size
 
 MAX_EDGE_LEVELS = 4
+#: The least gap between two inserts, in cells of the bulk: snappyHexMesh
+#: refines `refinement` levels next to each, and a gap of fewer cells leaves
+#: no unrefined, unsnapped cell between them
+MIN_INSERT_GAP_CELLS = 3
 
 
 @dataclass(frozen=True)
@@ -122,9 +126,17 @@ def mesh_values(scene: Scene, settings: MeshSettings) -> dict[str, object]:
         clearance = scene.insert_clearance()
         if clearance < dx:
             base = "the hopper walls" if silo.has_hopper else "the base"
+            which = "an insert" if scene.more_inserts else "the insert"
             raise GeometryError(
-                f"the insert comes within {clearance:g} of {base}, less than one cell ({dx:g}): "
+                f"{which} comes within {clearance:g} of {base}, less than one cell ({dx:g}): "
                 "the gap would not be resolved; raise insert.gap or the resolution"
+            )
+    for i, j, gap in scene.insert_gaps():
+        if gap < MIN_INSERT_GAP_CELLS * dx:
+            raise GeometryError(
+                f"inserts[{i}] and inserts[{j}] are {gap:g} apart, less than {MIN_INSERT_GAP_CELLS} cells "
+                f"({MIN_INSERT_GAP_CELLS * dx:g} at resolution = {settings.cells_across}); move them apart "
+                "or raise the resolution"
             )
     return values
 
@@ -156,11 +168,9 @@ def orifice_boxes(scene: Scene, settings: MeshSettings) -> list[list[tuple[float
 def insert_meets_refinement(scene: Scene, settings: MeshSettings) -> bool:
     """Whether the orifice's refinement boxes reach the insert, so that the
     insert's cut cells are refined with them."""
-    if not scene.has_insert:
-        return False
-    x0, x1, y0, y1 = scene.insert.bounds()
     return any(
         bx0 < x1 and x0 < bx1 and by0 < y1 and y0 < by1
+        for x0, x1, y0, y1 in (insert.bounds() for insert in scene.inserts)
         for level in orifice_boxes(scene, settings)
         for bx0, bx1, by0, by1 in level
     )
@@ -189,7 +199,7 @@ def refuse_unusable_mesh(case: Path, scene: Scene, settings: MeshSettings) -> No
         f"mesh.edge_refinement = {settings.edge_refinement})"
     )
     if insert_meets_refinement(scene, settings):
-        insert = scene.insert
+        insert = min(scene.inserts, key=lambda i: i.bottom)
         raise GeometryError(
             f"the mesh of {case} is unusable ({'; '.join(errors)}; log.checkMesh): the insert "
             f"({insert.shape}, width {insert.size()[0]:g}, lowest point at y = {insert.bottom:g}) lies in "
@@ -207,22 +217,27 @@ def half_domain_obstacle(scene: Scene, settings: MeshSettings) -> str | None:
     the insert must be centred on the axis and its own mirror image, and the
     orifice's cells must split evenly at the axis."""
     axis = scene.silo.axis
-    if scene.has_insert:
-        insert = scene.insert
+    inserts = scene.inserts
+    outlines = [np.asarray(insert.outline(), float) for insert in inserts]
+    for insert, outline in zip(inserts, outlines):
+        mirrored = outline.copy()
+        mirrored[:, 0] = 2 * axis - mirrored[:, 0]
+        if any(_same_outline(mirrored, other, max(insert.size())) for other in outlines):
+            continue
+        if len(inserts) > 1:
+            return (
+                f"the {insert.shape} insert at x = {insert.x:g} has no mirror image in the axis x = {axis:g} "
+                "among the inserts; only a scene symmetric about the axis can be halved"
+            )
         if abs(insert.x - axis) > 1e-9 * scene.silo.width:
             return (
                 f"insert.x = {insert.x:g} is off the axis x = {axis:g}; "
                 "only a scene symmetric about the axis can be halved"
             )
-        outline = np.asarray(insert.outline(), float)
-        mirrored = outline.copy()
-        mirrored[:, 0] = 2 * axis - mirrored[:, 0]
-        distance = np.min(np.linalg.norm(outline[:, None, :] - mirrored[None, :, :], axis=2), axis=1)
-        if distance.max() > 1e-6 * max(insert.size()):
-            return (
-                f"the {insert.shape} insert is not symmetric about the axis; "
-                "only a scene symmetric about the axis can be halved"
-            )
+        return (
+            f"the {insert.shape} insert is not symmetric about the axis; "
+            "only a scene symmetric about the axis can be halved"
+        )
     n_orifice = round(scene.silo.orifice / cell_size(scene.silo, settings.cells_across))
     if n_orifice % 2:
         return (
@@ -230,6 +245,14 @@ def half_domain_obstacle(scene: Scene, settings: MeshSettings) -> str | None:
             "do not split evenly at the axis; choose another resolution"
         )
     return None
+
+
+def _same_outline(a: NDArray[np.float64], b: NDArray[np.float64], size: float) -> bool:
+    """Whether two outlines trace the same points (in any order), to 1e-6 of `size`."""
+    if len(a) != len(b):
+        return False
+    distance = np.min(np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2), axis=1)
+    return bool(distance.max() <= 1e-6 * size)
 
 
 def resolve_half(scene: Scene, settings: MeshSettings) -> MeshSettings:
@@ -261,7 +284,8 @@ def write_surfaces(scene: Scene, folder: Path, thickness: float) -> list[Path]:
     thickness, in `folder`."""
     written = []
     if scene.has_insert:
-        written.append(write_prisms([scene.insert.outline()], Path(folder) / "insert.stl", "insert", thickness))
+        outlines = [insert.outline() for insert in scene.inserts]
+        written.append(write_prisms(outlines, Path(folder) / "insert.stl", "insert", thickness))
     if scene.silo.has_hopper:
         written.append(write_prisms(scene.silo.hopper_outlines(), Path(folder) / "hopper.stl", "hopper", thickness))
     return written
@@ -304,10 +328,10 @@ class MeshQuality:
     ok: bool
     max_non_orthogonality: float
     insert_area: float
-    """The area the mesh leaves out for the insert (the box's area less the
+    """The area the mesh leaves out for the inserts (the box's area less the
     cells' and the exact area under the hopper walls)."""
     insert_area_error: float
-    """|meshed - exact| / exact insert area (0 without an insert)."""
+    """|meshed - exact| / exact area of the inserts (0 without one)."""
     area_error: float
     """|cells' area - exact silo area| / exact silo area (the silo less its
     insert and what its hopper walls cut off)."""
@@ -329,7 +353,7 @@ def check(case: Path, scene: Scene, half: bool = False) -> MeshQuality:
     hopper_area = share * 0.5 * (silo.width - silo.orifice) * silo.hopper_height
     meshed = volumes.sum() / thickness
     hole = width * height - hopper_area - meshed
-    exact = scene.insert.exact_area() * share
+    exact = sum(insert.exact_area() for insert in scene.inserts) * share
     error = abs(hole - exact) / exact if exact > 0 else abs(hole)
     exact_silo = width * height - hopper_area - exact
     return MeshQuality(

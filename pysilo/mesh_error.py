@@ -12,7 +12,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from .foam import data_dir
-from .geometry import Silo
+from .geometry import Scene, Silo
 
 LADDER = data_dir("reference") / "speed-vs-error.csv"
 TIMESTEP_STUDY = data_dir("reference") / "timestep-study.csv"
@@ -25,11 +25,11 @@ DEFAULT_VARIANT = "granular"
 LadderKey = tuple[str, str, int, int, int]
 
 
-def measured_silo(silo: Silo) -> bool:
+def measured_scene(scene: Scene) -> bool:
     """Whether the ladder's and the time-step study's errors speak for this
-    silo: they were measured on the reference silo (its size, fill, orifice
-    and flat base), and another silo's error is its own."""
-    return silo == Silo()
+    scene: they were measured on the reference silo (its size, fill, orifice
+    and flat base) with one insert, and another scene's error is its own."""
+    return scene.silo == Silo() and not scene.more_inserts
 
 
 def _key(shape: str, model: str, cells_across: object, orifice: object, edges: object) -> LadderKey:

@@ -208,18 +208,47 @@ def static_fraction(case: Path, config: RunConfig, time: str) -> StaticFraction:
     grains = alpha >= 0.5
     static = grains & (speed < STATIC_SPEED)
     silo = config.scene.silo
-    # the model's region above the insert, y > 75 and |x - 75| < 37.5 in the
-    # reference silo, generalised: above the insert's top (the silo's
-    # mid-height without one), within a quarter of the width of the axis
-    floor = config.scene.insert.bounds()[3] if config.scene.has_insert else 0.5 * silo.height
-    above = (centres[:, 1] > floor) & (np.abs(centres[:, 0] - silo.axis) < 0.25 * silo.width)
+    if config.mesh.half:
+        # the half domain's cells stand for their mirror images too: the
+        # regions of inserts off the axis are counted on both sides
+        mirrored = centres.copy()
+        mirrored[:, 0] = 2 * silo.axis - mirrored[:, 0]
+        centres = np.vstack([centres, mirrored])
+        area, grains, static = (np.concatenate([v, v]) for v in (area, grains, static))
+    regions = above_insert_regions(centres, config)
+    above = np.any(regions, axis=0) if len(regions) else np.zeros_like(grains)
 
     def share(region: NDArray) -> float:
         total = area[grains & region].sum()
         return float(area[static & region].sum() / total) if total > 0 else float("nan")
 
     everywhere = np.ones_like(grains)
-    return StaticFraction(time=float(time), total=share(everywhere), above_insert=share(above), rest=share(~above))
+    return StaticFraction(
+        time=float(time),
+        total=share(everywhere),
+        above_insert=share(above),
+        rest=share(~above),
+        above_each=tuple(share(region) for region in regions) if len(config.scene.inserts) > 1 else (),
+    )
+
+
+def above_insert_regions(centres: NDArray, config: RunConfig) -> NDArray:
+    """Per insert, which cells are in its region above it: the model's
+    y > 75 and |x - 75| < 37.5 in the reference silo, generalised to above
+    the insert's top within a quarter of the silo's width of its centre
+    (without an insert, above the silo's mid-height about the axis); with
+    several inserts each cell goes to the insert nearest it in x."""
+    silo = config.scene.silo
+    inserts = config.scene.inserts
+    places = [(i.x, i.bounds()[3]) for i in inserts] or [(silo.axis, 0.5 * silo.height)]
+    x = centres[:, 0]
+    nearest = np.argmin(np.abs(x[None, :] - np.array([px for px, _ in places])[:, None]), axis=0)
+    return np.array(
+        [
+            (centres[:, 1] > top) & (np.abs(x - px) < 0.25 * silo.width) & (nearest == k)
+            for k, (px, top) in enumerate(places)
+        ]
+    )
 
 
 def contour_plots(case: Path, config: RunConfig, time: str, out_dir: Path) -> list[Path]:
@@ -262,15 +291,16 @@ def contour_plots(case: Path, config: RunConfig, time: str, out_dir: Path) -> li
         ax.plot([0, *base[:, 0], silo.width], [silo.height, *base[:, 1], silo.height], "k-", lw=1)
         o0, o1 = silo.orifice_span
         ax.plot([o0, o1], [0, 0], color="white", lw=2)
-        if config.scene.has_insert:
-            outline = config.scene.insert.outline()
+        for insert in config.scene.inserts:
+            outline = insert.outline()
             closed = np.vstack([outline, outline[:1]])
             ax.fill(closed[:, 0], closed[:, 1], color="lightgrey", zorder=3)
             ax.plot(closed[:, 0], closed[:, 1], "k-", lw=1, zorder=4)
         ax.set_aspect("equal")
         ax.set_xlabel("x / d")
         ax.set_ylabel("y / d")
-        ax.set_title(f"{config.scene.insert.shape}: {name} at t = {float(time):g}")
+        shapes = " + ".join(i.shape for i in config.scene.inserts) or "none"
+        ax.set_title(f"{shapes}: {name} at t = {float(time):g}")
         path = out_dir / f"{name}.png"
         fig.savefig(path, dpi=110, bbox_inches="tight")
         written.append(path)

@@ -34,12 +34,14 @@ class FlowRate:
 @dataclass(frozen=True)
 class StaticFraction:
     """Share of the grains slower than post.STATIC_SPEED at `time`: in all,
-    above the insert, and elsewhere."""
+    above the insert (above any of several), and elsewhere."""
 
     time: float
     total: float
     above_insert: float
     rest: float
+    above_each: tuple[float, ...] = ()
+    """With several inserts, the share above each (in the order given)."""
 
 
 @dataclass(frozen=True)
@@ -101,7 +103,7 @@ class Results:
         return cls(
             config=config_module.from_mapping(data["config"]),
             flow_rate=FlowRate(**q),
-            static_fraction=StaticFraction(**data["static_fraction"]),
+            static_fraction=_static_fraction(data["static_fraction"]),
             cells=int(data["cells"]),
             pictures=tuple(data["pictures"]),
             cost=None if cost is None else Cost(**{k: cost[k] for k in Cost.__dataclass_fields__ if k in cost}),
@@ -112,6 +114,12 @@ class Results:
         path = Path(case) / RESULTS_NAME
         path.write_text(json.dumps(self.to_mapping(), indent=2))
         return path
+
+
+def _static_fraction(data: dict[str, Any]) -> StaticFraction:
+    values = dict(data)
+    values["above_each"] = tuple(values.get("above_each", ()))
+    return StaticFraction(**values)
 
 
 def has_results(case: Path) -> bool:

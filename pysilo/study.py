@@ -30,7 +30,7 @@ from . import config as config_module
 from . import pipeline, run
 from . import results as results_module
 from .config import MODELS
-from .mesh_error import known_dt_error, known_error, measured_silo
+from .mesh_error import known_dt_error, known_error, measured_scene
 from .numerics import silo_numerics
 from .results import Results
 from .rheology import MuIParameters
@@ -278,6 +278,7 @@ def case_row(spec: CaseSpec, results: Results) -> dict[str, Any]:
         "fit_end": q.window[1],
         "static_fraction": s.total,
         "static_above_insert": s.above_insert,
+        **{f"static_above_insert_{k}": share for k, share in enumerate(s.above_each, start=1)},
         "static_rest": s.rest,
         "static_time": s.time,
         "wall_time": cost.wall_time if cost else None,
@@ -292,7 +293,7 @@ def case_row(spec: CaseSpec, results: Results) -> dict[str, Any]:
             config.mesh.orifice_refinement,
             config.mesh.edge_refinement,
         )
-        if measured_silo(config.scene.silo)
+        if measured_scene(config.scene)
         else None,
         # measured by benchmarks/timestep_study.py for the default numerics
         "Q_dt_error": _dt_error(config),
@@ -310,7 +311,7 @@ def _dt_error(config: config_module.RunConfig) -> float | None:
         return None
     if config.rheology != MuIParameters():
         return None  # measured for the default material and regularisation
-    if not measured_silo(config.scene.silo):
+    if not measured_scene(config.scene):
         return None
     return known_dt_error(
         config.mesh.cells_across,

@@ -146,3 +146,24 @@ def test_continuation_starts_where_the_nonlocal_model_does(tmp_path):
     render_case(["common", "silo"], tmp_path / "plain", plain)
     case.start_continuation(tmp_path / "plain", 17.25)
     assert "continuation" not in (tmp_path / "plain" / "constant" / "transportProperties").read_text()
+
+
+def test_several_inserts_from_a_list_and_back():
+    data = {"inserts": [{"shape": "diamond", "x": 45, "top": 80}, {"shape": "circle", "x": 105, "gap": 30}]}
+    c = config.from_mapping(data)
+    assert [i.shape for i in c.scene.inserts] == ["diamond", "circle"]
+    assert c.scene.more_inserts[0].bottom == pytest.approx(30.0)
+    again = config.from_mapping(c.to_mapping())
+    assert again.scene == c.scene and "insert" not in c.to_mapping()
+    # one insert keeps the single form
+    assert "inserts" not in config.from_mapping({"insert": {"shape": "square"}}).to_mapping()
+    with pytest.raises(config.ConfigError, match="either insert .* or inserts .*, not both"):
+        config.from_mapping({**data, "insert": {"shape": "square"}})
+    with pytest.raises(config.ConfigError, match="inserts = \\[\\] must be a list of one or more"):
+        config.from_mapping({"inserts": []})
+    with pytest.raises(config.ConfigError, match=r"unknown key\(s\) inserts\[2\].size"):
+        config.from_mapping({"inserts": [{"shape": "diamond"}, {"shape": "circle", "size": 3}]})
+    # a gap of fewer than three cells is refused before meshing, with the resolution
+    close = {"inserts": [{"shape": "square", "x": 45, "top": 80}, {"shape": "square", "x": 57, "top": 80}]}
+    with pytest.raises(config.ConfigError, match=r"inserts\[1\] and inserts\[2\] are 2.625 apart, less than 3 cells"):
+        config.from_mapping(close)

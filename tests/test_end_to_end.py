@@ -150,3 +150,25 @@ def test_default_diamond_on_the_half_domain_matches_the_full_domain(tmp_path, fo
     assert half.flow_rate.Q == pytest.approx(full.flow_rate.Q, rel=1e-3)
     assert abs(half.static_fraction.total - full.static_fraction.total) < 0.002
     assert abs(half.static_fraction.above_insert - full.static_fraction.above_insert) < 0.002
+
+
+def test_the_static_regions_above_several_inserts_are_split_at_the_nearest_insert():
+    from pysilo.post import above_insert_regions
+
+    c = config.from_mapping(
+        {"inserts": [{"shape": "diamond", "x": 45, "top": 80}, {"shape": "square", "x": 115, "top": 60}]}
+    )
+    x, y = np.meshgrid(np.arange(0.5, 150, 1.0), np.arange(0.5, 150, 1.0))
+    centres = np.column_stack([x.ravel(), y.ravel()])
+    first, second = above_insert_regions(centres, c)
+    assert not (first & second).any()
+    # each within a quarter of the silo's width of its insert, above its top,
+    # and nearer it in x than the other (the split at x = 80)
+    assert centres[first, 0].min() == pytest.approx(8.5)  # |x - 45| < 37.5
+    assert centres[first, 0].max() == pytest.approx(79.5)
+    assert centres[second, 0].min() == pytest.approx(80.5)
+    assert centres[second, 0].max() == pytest.approx(149.5)  # to the wall
+    assert centres[first, 1].min() == pytest.approx(80.5) and centres[second, 1].min() == pytest.approx(60.5)
+    # one insert: the model's region above the reference diamond
+    (only,) = above_insert_regions(centres, config.from_mapping({}))
+    assert centres[only, 0].min() == pytest.approx(38.5) and centres[only, 1].min() == pytest.approx(75.5)

@@ -130,3 +130,33 @@ def test_an_insert_through_a_hopper_wall_is_refused():
     with pytest.raises(GeometryError, match=r"insert reaches the hopper wall at \(25, 60\) .*hopper_angle = 30"):
         Scene(silo=Silo(hopper_angle=30.0), insert=insert).validate()
     Scene(silo=Silo(), insert=insert).validate()
+
+
+def test_several_inserts_are_checked_against_each_other():
+    left = Insert(shape="diamond", x=45.0)
+    right = Insert(shape="circle", x=50.0, top=78.0)
+    with pytest.raises(
+        GeometryError, match=r"inserts\[1\] \(diamond at x = 45\) and inserts\[2\] \(circle at x = 50\) overlap"
+    ):
+        Scene(insert=left, more_inserts=(right,)).validate()
+    # one inside the other: no edges cross, still an overlap
+    big = Insert(shape="square", width=30.0, height=30.0, x=75.0, top=90.0)
+    small = Insert(shape="circle", width=5.0, height=5.0, x=75.0, top=80.0)
+    with pytest.raises(GeometryError, match="overlap"):
+        Scene(insert=big, more_inserts=(small,)).validate()
+    with pytest.raises(GeometryError, match="overlap"):
+        Scene(insert=small, more_inserts=(big,)).validate()
+    # a plus sign: edges cross, no corner inside the other
+    bar = Insert(shape="square", width=20.0, height=2.0, x=75.0, top=81.0)
+    post = Insert(shape="square", width=2.0, height=20.0, x=75.0, top=90.0)
+    with pytest.raises(GeometryError, match="overlap"):
+        Scene(insert=bar, more_inserts=(post,)).validate()
+    # an insert of several that fails on its own is named by its place
+    with pytest.raises(GeometryError, match=r"inserts\[2\]: insert spans x = .* overlaps a side wall"):
+        Scene(insert=left, more_inserts=(Insert(shape="square", x=148.0),)).validate()
+    with pytest.raises(GeometryError, match="shape 'none' cannot be one of several"):
+        Scene(insert=left, more_inserts=(Insert(shape="none"),)).validate()
+    apart = Scene(insert=left, more_inserts=(Insert(shape="square", x=105.0),))
+    apart.validate()
+    # the diamond's right corner (49.6875, 70.3125) to the square's left side at x = 100.3125
+    assert apart.insert_gaps() == [(1, 2, pytest.approx(100.3125 - 49.6875))]

@@ -200,3 +200,32 @@ def test_an_insert_near_a_hopper_wall_is_refused_before_meshing():
     with pytest.raises(config.ConfigError, match="comes within 0.585937 of the hopper walls, less than one cell"):
         config.from_mapping({"silo": {"hopper_angle": 45.0}, "insert": near})
     config.from_mapping({"silo": {"hopper_angle": 45.0}, "insert": {**near, "gap": corner_y + 2 * dx}})
+
+
+def test_two_inserts_mesh_on_the_half_domain_when_mirrored_and_on_the_full_otherwise(tmp_path, foam_env):
+    pair = {"inserts": [{"shape": "diamond", "x": 45, "top": 80}, {"shape": "diamond", "x": 105, "top": 80}]}
+    mixed = {"inserts": [{"shape": "diamond", "x": 45, "top": 80}, {"shape": "circle", "x": 105, "top": 60}]}
+    for name, data, half in (("pair", pair, True), ("mixed", mixed, False)):
+        c = config.from_mapping({**data, "silo": {"hopper_angle": 60.0}})
+        assert c.mesh.half is half
+        folder = case.write_case(c, tmp_path / name)
+        quality = case.mesh_quality(c, folder)
+        assert quality.ok
+        assert quality.insert_area_error < 1e-3 and quality.area_error < 1e-5  # the circle: 3e-6
+        centres = cell_centres(folder)[:, :2]
+        for insert in c.scene.inserts:
+            outline = insert.outline()
+            centroid = outline.mean(axis=0)
+            inside = Path(centroid + 0.7 * (outline - centroid)).contains_points(centres).any()
+            around = Path(centroid + 1.3 * (outline - centroid)).contains_points(centres).sum()
+            if half and insert.x > c.scene.silo.axis:
+                assert around == 0  # the mirrored insert is outside the half mesh
+            else:
+                assert not inside and around > 10
+
+
+def test_an_unmirrored_insert_keeps_the_full_domain():
+    one_side = {"inserts": [{"shape": "diamond", "x": 45, "top": 80}, {"shape": "diamond", "x": 75, "top": 80}]}
+    assert config.from_mapping(one_side).mesh.half is False
+    with pytest.raises(config.ConfigError, match="the diamond insert at x = 45 has no mirror image in the axis"):
+        config.from_mapping({**one_side, "mesh": {"half": True}})
