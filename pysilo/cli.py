@@ -141,7 +141,12 @@ def _mesh_error(results: Results) -> MeshError | None:
 
 
 def _say_domain(config: config_module.RunConfig) -> None:
-    if config.mesh.half:
+    if config.scene.silo.axisymmetric:
+        print(
+            "axisymmetric: the half domain turned about the axis as a wedge; Q (a volume per time) and the "
+            "static fractions (by volume) are the whole silo's"
+        )
+    elif config.mesh.half:
         print(
             "half domain: the scene is its own mirror image, so only its left half is meshed; "
             "Q, the static fractions and the pictures are the whole silo's (mesh.half=false for the full domain)"

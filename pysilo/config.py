@@ -14,6 +14,7 @@ File form (YAML or TOML), every key optional:
 from __future__ import annotations
 
 import dataclasses
+import math
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -22,7 +23,7 @@ from typing import Any
 
 import yaml
 
-from .geometry import GeometryError, Insert, Scene, Silo
+from .geometry import WEDGE_ANGLE, GeometryError, Insert, Scene, Silo
 from .mesh import MeshSettings, mesh_values, resolve_half
 from .numerics import ETA_AIR, MODELS, NONLOCAL_MODELS, SILO_NUMERICS, Numerics, silo_numerics
 from .rheology import MuIParameters
@@ -82,8 +83,20 @@ class RunConfig:
 
     @property
     def domain(self) -> str:
-        """'half' (the left half, mirrored: a symmetric scene) or 'full'."""
+        """'half' (the left half, mirrored: a symmetric scene), 'full', or
+        'wedge' (an axisymmetric silo's half domain turned about its axis)."""
+        if self.scene.silo.axisymmetric:
+            return "wedge"
         return "half" if self.mesh.half else "full"
+
+    @property
+    def domain_share(self) -> float:
+        """The share of the silo's grains that the mesh holds: 1 (full), 1/2
+        (half), or sin(angle)/(2 pi) (the wedge, whose cells hold their
+        meridional areas times r sin(angle))."""
+        if self.scene.silo.axisymmetric:
+            return math.sin(math.radians(WEDGE_ANGLE)) / (2 * math.pi)
+        return 0.5 if self.mesh.half else 1.0
 
     @property
     def has_spin_up(self) -> bool:

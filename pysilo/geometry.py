@@ -17,6 +17,11 @@ SHAPES = ("none", "diamond", "square", "circle", "triangle_up", "triangle_down",
 #: The reference orifice width W (docs/model.md); inserts default to sizes in W.
 REFERENCE_ORIFICE = 9.375
 MIN_CELLS_ACROSS_ORIFICE = 8
+GEOMETRIES = ("planar", "axisymmetric")
+#: The angle of the wedge an axisymmetric silo is meshed as (degrees): its
+#: cells' volumes are their meridional areas times r sin(angle), so the
+#: whole silo holds 2 pi / sin(angle) times the wedge's grains
+WEDGE_ANGLE = 5.0
 
 
 class GeometryError(ValueError):
@@ -33,6 +38,11 @@ class Silo:
     """The hopper walls' half-angle from the vertical, in degrees: the base
     rises in straight lines from the orifice's edges to the side walls. 90 is
     a flat base."""
+    geometry: str = "planar"
+    """"planar": a 2D silo (Q per unit depth); "axisymmetric": a cylinder of
+    diameter `width` with a circular orifice of diameter `orifice` (and a
+    conical hopper), the revolution of the planar scene about its axis (Q a
+    volume per time)."""
 
     def validate(self) -> None:
         for name in ("width", "height", "fill_height", "orifice"):
@@ -43,6 +53,8 @@ class Silo:
             raise GeometryError(
                 f"silo.fill_height = {self.fill_height} must be below silo.height = {self.height} (air above the fill)"
             )
+        if self.geometry not in GEOMETRIES:
+            raise GeometryError(f"silo.geometry = {self.geometry!r} is unknown; allowed: {', '.join(GEOMETRIES)}")
         angle = self.hopper_angle
         if isinstance(angle, bool) or not isinstance(angle, (int, float)) or not 0 < angle <= 90:
             raise GeometryError(
@@ -79,6 +91,21 @@ class Silo:
     def area(self) -> float:
         """The silo's area: its box less what the hopper walls cut off."""
         return self.width * self.height - 0.5 * (self.width - self.orifice) * self.hopper_height
+
+    @property
+    def axisymmetric(self) -> bool:
+        return self.geometry == "axisymmetric"
+
+    @property
+    def volume(self) -> float:
+        """An axisymmetric silo's volume: the cylinder less what the conical
+        hopper cuts off (Pappus: 2 pi r dA over the solid's meridional area)."""
+        radius, inner = 0.5 * self.width, 0.5 * self.orifice
+        solid = 0.0
+        if self.has_hopper:
+            cot = 1.0 / math.tan(math.radians(self.hopper_angle))
+            solid = 2 * math.pi * cot * ((radius**3 - inner**3) / 3 - inner * (radius**2 - inner**2) / 2)
+        return math.pi * radius**2 * self.height - solid
 
     def base_outline(self) -> NDArray[np.float64]:
         """The base as a polyline from the left wall to the right: the hopper
@@ -176,6 +203,20 @@ class Insert:
         if self.shape == "polygon":
             return abs(_signed_area(self._polygon_points()))
         return 0.0
+
+    def revolved_volume(self, axis: float) -> float:
+        """The volume of the body of revolution this outline makes about the
+        vertical line x = `axis` (Pappus: 2 pi r dA over its part on the
+        left of the axis; the outline must be its own mirror image)."""
+        half = _clip_left(self.outline(), axis)
+        if len(half) < 3:
+            return 0.0
+        r = axis - half[:, 0]
+        y = half[:, 1]
+        r2, y2 = np.roll(r, -1), np.roll(y, -1)
+        # the first moment about the axis: integral of r dA, by Green's theorem
+        moment = -np.sum((r * r + r * r2 + r2 * r2) * (y2 - y)) / 6.0
+        return float(2 * math.pi * abs(moment))
 
     def outline(self, circle_segments: int = 720) -> NDArray[np.float64]:
         """Counter-clockwise outline, shape (n, 2), in silo coordinates.
@@ -399,6 +440,21 @@ def _inside(point: NDArray[np.float64], polygon: NDArray[np.float64]) -> bool:
     with np.errstate(divide="ignore", invalid="ignore"):
         cross_x = xs + (y - ys) * (xs2 - xs) / (ys2 - ys)
     return bool(np.count_nonzero(straddle & (x < cross_x)) % 2)
+
+
+def _clip_left(polygon: NDArray[np.float64], axis: float) -> NDArray[np.float64]:
+    """The part of a closed polygon with x <= axis (Sutherland-Hodgman)."""
+    kept = []
+    n = len(polygon)
+    for i in range(n):
+        a, b = polygon[i], polygon[(i + 1) % n]
+        a_in, b_in = a[0] <= axis, b[0] <= axis
+        if a_in:
+            kept.append(a)
+        if a_in != b_in:
+            t = (axis - a[0]) / (b[0] - a[0])
+            kept.append(a + t * (b - a))
+    return np.asarray(kept, dtype=float).reshape(-1, 2)
 
 
 def _require_positive(name: str, value: float) -> None:

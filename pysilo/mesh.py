@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from . import foam
 from .fields import cell_volumes
-from .geometry import GeometryError, Scene, cell_size
+from .geometry import WEDGE_ANGLE, GeometryError, Scene, cell_size
 
 MAX_EDGE_LEVELS = 4
 #: The least gap between two inserts, in cells of the bulk: snappyHexMesh
@@ -97,8 +97,24 @@ def mesh_values(scene: Scene, settings: MeshSettings) -> dict[str, object]:
             "split evenly between its two sides; choose a resolution of the other parity"
         )
     n_side //= 2
+    if silo.axisymmetric and not settings.half:
+        obstacle = half_domain_obstacle(scene, settings)
+        raise GeometryError(
+            "silo.geometry = 'axisymmetric' is meshed as a wedge of the half domain"
+            + (
+                f", and this scene cannot be halved: {obstacle} (an axisymmetric silo's inserts are bodies of "
+                "revolution about its axis)"
+                if obstacle
+                else "; leave mesh.half unset or true"
+            )
+        )
     if settings.half:
         obstacle = half_domain_obstacle(scene, settings)
+        if obstacle and silo.axisymmetric:
+            raise GeometryError(
+                f"silo.geometry = 'axisymmetric' revolves the half domain about the axis: {obstacle} "
+                "(its inserts are bodies of revolution on the axis, or rings: mirrored pairs)"
+            )
         if obstacle:
             raise GeometryError(f"mesh.half: {obstacle}")
         n_orifice //= 2
@@ -114,6 +130,11 @@ def mesh_values(scene: Scene, settings: MeshSettings) -> dict[str, object]:
         "n_y": n_y,
         "thickness": dx if scene.cut else 1.0,
         "cut": scene.cut,
+        # a wedge about the axis from the back face, else one plane layer
+        "extrude": scene.cut or silo.axisymmetric,
+        "axisymmetric": silo.axisymmetric,
+        "wedge_angle": WEDGE_ANGLE,
+        "axis_x": silo.axis,
         "insert": scene.has_insert,
         "hopper": silo.has_hopper,
         "refinement": settings.refinement,
@@ -262,7 +283,9 @@ def resolve_half(scene: Scene, settings: MeshSettings) -> MeshSettings:
     if settings.half is not None:
         return settings
     try:
-        half = half_domain_obstacle(scene, settings) is None
+        # an axisymmetric silo is its half domain revolved; an asymmetric
+        # scene in one is refused by validate(), with the reason
+        half = scene.silo.axisymmetric or half_domain_obstacle(scene, settings) is None
     except (GeometryError, ValueError, TypeError, ZeroDivisionError):
         return settings  # a malformed scene or mesh: validate() names it
     return replace(settings, half=half)
@@ -329,40 +352,49 @@ class MeshQuality:
     max_non_orthogonality: float
     insert_area: float
     """The area the mesh leaves out for the inserts (the box's area less the
-    cells' and the exact area under the hopper walls)."""
+    cells' and the exact area under the hopper walls); for an axisymmetric
+    silo, their volume."""
     insert_area_error: float
     """|meshed - exact| / exact area of the inserts (0 without one)."""
     area_error: float
     """|cells' area - exact silo area| / exact silo area (the silo less its
-    insert and what its hopper walls cut off)."""
+    inserts and what its hopper walls cut off); for an axisymmetric silo,
+    its volume's."""
     min_volume_ratio: float
     """The smallest cell's volume over the largest's: a sliver of a cut cell
     shows here long before checkMesh fails."""
 
 
-def check(case: Path, scene: Scene, half: bool = False) -> MeshQuality:
-    """checkMesh's verdict and the insert's area as meshed (on the half mesh, its half)."""
+def check(case: Path, scene: Scene, half: bool = False, share: float | None = None) -> MeshQuality:
+    """checkMesh's verdict and the inserts' area as meshed (on the half mesh,
+    its half); for an axisymmetric silo their volume, and the silo's, as the
+    wedge's cells (holding `share` of the silo) make them."""
     log = foam.run(["checkMesh", "-constant"], case, log_name="checkMesh")
     text = log.read_text()
     cells = int(re.search(r"^\s*cells:\s+(\d+)", text, re.M).group(1))
     non_ortho = re.search(r"Mesh non-orthogonality Max:\s*([0-9.eE+-]+)", text)
     volumes = cell_volumes(case)
-    width, height, thickness = _extent(case)
-    share = 0.5 if half else 1.0
     silo = scene.silo
-    hopper_area = share * 0.5 * (silo.width - silo.orifice) * silo.hopper_height
-    meshed = volumes.sum() / thickness
-    hole = width * height - hopper_area - meshed
-    exact = sum(insert.exact_area() for insert in scene.inserts) * share
-    error = abs(hole - exact) / exact if exact > 0 else abs(hole)
-    exact_silo = width * height - hopper_area - exact
+    if silo.axisymmetric:
+        assert share is not None, "an axisymmetric mesh's quality needs the wedge's share of the silo"
+        meshed = volumes.sum() / share
+        box = silo.volume
+        exact = sum(insert.revolved_volume(silo.axis) for insert in scene.inserts)
+    else:
+        width, height, thickness = _extent(case)
+        fraction = 0.5 if half else 1.0
+        meshed = volumes.sum() / thickness
+        box = width * height - fraction * 0.5 * (silo.width - silo.orifice) * silo.hopper_height
+        exact = sum(insert.exact_area() for insert in scene.inserts) * fraction
+    hole = box - meshed
+    error = abs(hole - exact) / exact if exact > 0 else abs(hole) / box
     return MeshQuality(
         cells=cells,
         ok="Mesh OK." in text,
         max_non_orthogonality=float(non_ortho.group(1)) if non_ortho else 0.0,
         insert_area=float(hole),
         insert_area_error=float(error),
-        area_error=float(abs(meshed - exact_silo) / exact_silo),
+        area_error=float(abs(meshed - (box - exact)) / (box - exact)),
         min_volume_ratio=float(volumes.min() / volumes.max()),
     )
 

@@ -314,8 +314,7 @@ def post_process(case: Path, record: RunRecord | None = None) -> Results:
     config = config_module.load(case / "pysilo.yaml")
     params = config.rheology
     t, mass = grain_mass_history(case, params.rho_bulk)
-    if config.mesh.half:
-        mass = 2.0 * mass  # the half domain holds half the grains
+    mass = mass / config.domain_share  # the whole silo's grains
     handover = spin_up_end(case, config)
     q = flow_rate(t, mass, params.phi_max * params.rho_s, after=handover, longest_plateau=True)
     field_times = [ft for ft in complete_field_times(case) if float(ft) > 0]
