@@ -6,11 +6,12 @@ automatic stop) with orifices of 8 to 24 cells of the 128-across grid (9.4
 to 28.1 grain diameters; the mesh needs 8 across), at the default mesh (2
 levels of refinement at the orifice) and, for --fine-cells widths, at the
 other --levels. For a planar silo Beverloo's law is
-Q = C sqrt(g) (W - k d)^b with b = 3/2; the fit gives b, k and C with
-their standard errors (the residuals' scatter, each point weighted by its
-Q) and each point's residual.
+Q = C sqrt(g) (W - k d)^b with b = 3/2; for a cylinder (--geometry
+axisymmetric: the orifice's diameter W, the silo's 150) the volume rate
+goes as b = 5/2. The fit gives b, k and C with their standard errors (the
+residuals' scatter, each point weighted by its Q) and each point's residual.
 
-    .venv/bin/python benchmarks/beverloo.py [--levels 2 3] [--cells 8 10 12 16 20 24] \\
+    .venv/bin/python benchmarks/beverloo.py [--geometry planar] [--levels 2 3] [--cells 8 10 12 16 20 24] \\
         [--fine-cells 8 10 12 16] [--jobs 2] [--dir runs/bench-beverloo] [--plot docs/beverloo.png]
 
 Finished cases in --dir are reused.
@@ -40,10 +41,14 @@ def beverloo(width: np.ndarray, c: float, k: float, b: float) -> np.ndarray:
     return c * np.clip(width - k, 1e-9, None) ** b
 
 
-def fit(table: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+#: Beverloo's exponent: Q per unit depth in a planar silo, the volume rate in a cylinder
+EXPONENT = {"planar": 1.5, "axisymmetric": 2.5}
+
+
+def fit(table: pd.DataFrame, exponent: float = 1.5) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(C, k, b), their standard errors, and the relative residuals."""
     w, q = table["silo.orifice"].to_numpy(float), table.Q.to_numpy(float)
-    values, cov = curve_fit(beverloo, w, q, p0=(1.0, 1.0, 1.5), sigma=q, maxfev=20000)
+    values, cov = curve_fit(beverloo, w, q, p0=(1.0, 1.0, exponent), sigma=q, maxfev=20000)
     return values, np.sqrt(np.diag(cov)), q / beverloo(w, *values) - 1
 
 
@@ -54,6 +59,7 @@ def main() -> int:
     parser.add_argument(
         "--fine-cells", type=int, nargs="+", default=[8, 10, 12, 16], help="the widths at the levels after the first"
     )
+    parser.add_argument("--geometry", choices=sorted(EXPONENT), default="planar", help="silo.geometry")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--dir", default="runs/bench-beverloo")
     parser.add_argument("--plot", help="write the plot here (PNG)")
@@ -66,7 +72,9 @@ def main() -> int:
         for i, levels in enumerate(args.levels)
         for n in (args.cells if i == 0 else args.fine_cells)
     ]
-    grid = study_module.Study("beverloo", {"insert": {"shape": "none"}, "run": {"model": "base"}}, explicit=cases)
+    base = {"silo": {"geometry": args.geometry}, "insert": {"shape": "none"}, "run": {"model": "base"}}
+    exponent = EXPONENT[args.geometry]
+    grid = study_module.Study("beverloo", base, explicit=cases)
     table = study_module.run_study(grid, Path(args.dir), jobs=args.jobs)
     columns = ["silo.orifice", "Q", "Q_uncertainty", "fit_start", "fit_end", "cells", "steps", "wall_time"]
     fits = {}
@@ -79,15 +87,15 @@ def main() -> int:
         if len(done) < 2:
             continue
         if len(done) >= 4:
-            (c, k, b), (dc, dk, db), residuals = fit(done)
+            (c, k, b), (dc, dk, db), residuals = fit(done, exponent)
             fits[levels] = (done, (c, k, b))
             print(f"Q = C (W - k d)^b: b = {b:.3f} +- {db:.3f}, k = {k:.3f} +- {dk:.3f} d, C = {c:.4f} +- {dc:.4f}")
             print("residuals: " + ", ".join(f"W {w:.2f}: {r:+.2%}" for w, r in zip(done["silo.orifice"], residuals)))
         else:
             print("  too few widths to fit three parameters")
-        fixed, _ = curve_fit(lambda w, c, k: beverloo(w, c, k, 1.5), done["silo.orifice"], done.Q, p0=(1.0, 1.0))
-        print(f"with b = 3/2 fixed: k = {fixed[1]:.3f} d, C = {fixed[0]:.4f}")
-        fits.setdefault(levels, (done, (fixed[0], fixed[1], 1.5)))
+        fixed, _ = curve_fit(lambda w, c, k: beverloo(w, c, k, exponent), done["silo.orifice"], done.Q, p0=(1.0, 1.0))
+        print(f"with b = {exponent:g} fixed: k = {fixed[1]:.3f} d, C = {fixed[0]:.4f}")
+        fits.setdefault(levels, (done, (fixed[0], fixed[1], exponent)))
 
     if args.plot and fits:
         from matplotlib.figure import Figure
@@ -102,8 +110,9 @@ def main() -> int:
             ax.plot(line, beverloo(line, *values), "-", color=shown[0].get_color(), lw=1, label=label)
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xlabel("orifice width W / d")
-        ax.set_ylabel("Q / (d sqrt(g d))")
+        axisymmetric = args.geometry == "axisymmetric"
+        ax.set_xlabel("orifice diameter D / d" if axisymmetric else "orifice width W / d")
+        ax.set_ylabel("Q / (d^2 sqrt(g d))" if axisymmetric else "Q / (d sqrt(g d))")
         ax.legend()
         fig.tight_layout()
         fig.savefig(args.plot, dpi=120)
