@@ -212,6 +212,8 @@ def test_two_inserts_mesh_on_the_half_domain_when_mirrored_and_on_the_full_other
         quality = case.mesh_quality(c, folder)
         assert quality.ok
         assert quality.insert_area_error < 1e-3 and quality.area_error < 1e-5  # the circle: 3e-6
+        share = 0.5 if half else 1.0
+        assert mesh.patch_areas(folder)["outlet"] == pytest.approx(share * c.scene.silo.orifice, rel=1e-5)
         centres = cell_centres(folder)[:, :2]
         for insert in c.scene.inserts:
             outline = insert.outline()
