@@ -88,11 +88,12 @@ def _mesh(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     folder = case_module.write_case(config, Path(args.case), force=args.force)
     quality = case_module.mesh_quality(config, folder)
+    measure = "volume" if config.scene.silo.axisymmetric else "area"
     print(
         f"{folder}: {quality.cells} cells, checkMesh {'OK' if quality.ok else 'FAILED'}, "
-        f"max non-orthogonality {quality.max_non_orthogonality:.1f}, insert area "
+        f"max non-orthogonality {quality.max_non_orthogonality:.1f}, insert {measure} "
         f"{quality.insert_area:.3f} (error {100 * quality.insert_area_error:.3f}%), "
-        f"{time.perf_counter() - start:.1f} s"
+        f"silo {measure} error {100 * quality.area_error:.2g}%, {time.perf_counter() - start:.1f} s"
     )
     return 0 if quality.ok else 1
 
