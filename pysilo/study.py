@@ -11,6 +11,7 @@ latest time.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import itertools
 import json
 import os
@@ -31,7 +32,7 @@ from . import pipeline, run
 from . import results as results_module
 from .config import MODELS
 from .mesh_error import known_dt_error, known_error, measured_scene
-from .numerics import silo_numerics
+from .numerics import DILATANT_MODELS, NONLOCAL_MODELS, silo_numerics
 from .results import Results
 from .rheology import MuIParameters
 
@@ -309,7 +310,7 @@ def _dt_error(config: config_module.RunConfig) -> float | None:
     defaults = silo_numerics(config.model)
     if any(getattr(config.numerics, key) != getattr(defaults, key) for key in coupling):
         return None
-    if config.rheology != MuIParameters():
+    if _used_parameters(config.rheology, config.model) != _used_parameters(MuIParameters(), config.model):
         return None  # measured for the default material and regularisation
     if not measured_scene(config.scene):
         return None
@@ -320,6 +321,21 @@ def _dt_error(config: config_module.RunConfig) -> float | None:
         config.mesh.orifice_refinement,
         max_co=config.numerics.max_co,
     )
+
+
+#: The rheology parameters that only an extension reads
+_DILATANCY_PARAMETERS = ("phi_min", "phi_grad", "relaxation_strain", "dilatation_bound")
+_NONLOCAL_PARAMETERS = ("A", "g_insert")
+
+
+def _used_parameters(rheology: MuIParameters, model: str) -> dict[str, Any]:
+    """The rheology parameters `model` reads: a base run saved with another
+    default of the dilatancy's bound is still the base model's default."""
+    unused = (() if model in DILATANT_MODELS else _DILATANCY_PARAMETERS) + (
+        () if model in NONLOCAL_MODELS else _NONLOCAL_PARAMETERS
+    )
+    values = dataclasses.asdict(rheology)
+    return {key: value for key, value in values.items() if key not in unused}
 
 
 def set_dotted(data: dict[str, Any], key: str, value: Any) -> None:

@@ -332,6 +332,15 @@ def test_only_the_default_coupling_gets_the_measured_time_step_error():
     assert study._dt_error(courant) is None  # not measured at that Courant limit
     material = dataclasses.replace(default, rheology=dataclasses.replace(default.rheology, mu_s=0.5))
     assert study._dt_error(material) is None  # measured for the default material only
+    # an extension's parameter is not the base model's: a base run saved with
+    # another dilatation bound keeps its error; a dilatancy run does not
+    bound = dataclasses.replace(default, rheology=dataclasses.replace(default.rheology, dilatation_bound=0.2))
+    assert study._dt_error(bound) == pytest.approx(measured)
+    dilatant = config.from_mapping(
+        {"run": {"model": "dilatancy", "spin_up": 15.0}, "rheology": {"dilatation_bound": 0.2}}
+    )
+    assert study._dt_error(dilatant) is None
+    assert study._dt_error(config.from_mapping({"run": {"model": "dilatancy", "spin_up": 15.0}})) is not None
     # a model on a mesh the time-step study has not run it on has no error, not base's
     assert study._dt_error(config.from_mapping({"run": {"model": "nonlocal", "spin_up": 15.0}})) is None
 
