@@ -29,6 +29,8 @@ from scipy.optimize import curve_fit
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from pysilo import post  # noqa: E402
+from pysilo import results as results_module  # noqa: E402
 from pysilo import study as study_module  # noqa: E402
 from pysilo.geometry import REFERENCE_ORIFICE  # noqa: E402
 
@@ -52,6 +54,19 @@ def fit(table: pd.DataFrame, exponent: float = 1.5) -> tuple[np.ndarray, np.ndar
     return values, np.sqrt(np.diag(cov)), q / beverloo(w, *values) - 1
 
 
+def refit(table: pd.DataFrame, directory: Path, after: float) -> pd.DataFrame:
+    """Each completed case's Q and uncertainty fitted over t >= `after`."""
+    table = table.copy()
+    for index, row in table[table.status == "completed"].iterrows():
+        folder = directory / "cases" / row["case"]
+        results = results_module.load(folder)
+        params = results.config.rheology
+        t, mass = post.grain_mass_history(folder, params.rho_bulk)
+        q = post.flow_rate(t, mass / results.config.domain_share, params.phi_max * params.rho_s, after=after)
+        table.loc[index, ["Q", "Q_uncertainty", "fit_start", "fit_end"]] = [q.Q, q.uncertainty, *q.window]
+    return table
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--levels", type=int, nargs="+", default=[2, 3], help="orifice refinement levels")
@@ -60,6 +75,13 @@ def main() -> int:
         "--fine-cells", type=int, nargs="+", default=[8, 10, 12, 16], help="the widths at the levels after the first"
     )
     parser.add_argument("--geometry", choices=sorted(EXPONENT), default="planar", help="silo.geometry")
+    parser.add_argument("--end-time", type=float, help="run.end_time of every case (default: the automatic stop)")
+    parser.add_argument(
+        "--fit-after",
+        type=float,
+        default=0.0,
+        help="fit each case's Q over t >= this (a cylinder's rate overshoots by about 7%% before it settles)",
+    )
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--dir", default="runs/bench-beverloo")
     parser.add_argument("--plot", help="write the plot here (PNG)")
@@ -72,10 +94,13 @@ def main() -> int:
         for i, levels in enumerate(args.levels)
         for n in (args.cells if i == 0 else args.fine_cells)
     ]
-    base = {"silo": {"geometry": args.geometry}, "insert": {"shape": "none"}, "run": {"model": "base"}}
+    run = {"model": "base"} | ({"end_time": args.end_time, "stop_tolerance": 0.0} if args.end_time else {})
+    base = {"silo": {"geometry": args.geometry}, "insert": {"shape": "none"}, "run": run}
     exponent = EXPONENT[args.geometry]
     grid = study_module.Study("beverloo", base, explicit=cases)
     table = study_module.run_study(grid, Path(args.dir), jobs=args.jobs)
+    if args.fit_after > 0:
+        table = refit(table, Path(args.dir), args.fit_after)
     columns = ["silo.orifice", "Q", "Q_uncertainty", "fit_start", "fit_end", "cells", "steps", "wall_time"]
     fits = {}
     for levels, rows in table.groupby("mesh.orifice_refinement"):
