@@ -2,7 +2,7 @@
 
 File form (YAML or TOML), every key optional:
 
-    silo:     {width: 150, height: 150, fill_height: 135, orifice: 9.375}
+    silo:     {width: 150, height: 150, fill_height: 135, orifice: 9.375, hopper_angle: 90, geometry: planar}
     insert:   {shape: diamond, width: 9.375, height: 9.375, x: 75, top: 75}
     inserts:  [{shape: diamond, x: 50, top: 75}, {shape: circle, x: 100, top: 60}]   # instead: several
     mesh:     {cells_across: 128, refinement: 1}
