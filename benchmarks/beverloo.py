@@ -59,10 +59,9 @@ def refit(table: pd.DataFrame, directory: Path, after: float) -> pd.DataFrame:
     table = table.copy()
     for index, row in table[table.status == "completed"].iterrows():
         folder = directory / "cases" / row["case"]
-        results = results_module.load(folder)
-        params = results.config.rheology
-        t, mass = post.grain_mass_history(folder, params.rho_bulk)
-        q = post.flow_rate(t, mass / results.config.domain_share, params.phi_max * params.rho_s, after=after)
+        configured = results_module.load(folder).config
+        params = configured.rheology
+        q = post.flow_rate(*post.whole_silo_mass(folder, configured), params.phi_max * params.rho_s, after=after)
         table.loc[index, ["Q", "Q_uncertainty", "fit_start", "fit_end"]] = [q.Q, q.uncertainty, *q.window]
     return table
 

@@ -179,4 +179,4 @@ def prepare(case: Path) -> None:
 
 
 def mesh_quality(config: RunConfig, case: Path) -> MeshQuality:
-    return check(Path(case), config.scene, half=config.mesh.half, share=config.domain_share)
+    return check(Path(case), config.scene, share=config.domain_share)

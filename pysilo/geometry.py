@@ -88,9 +88,14 @@ class Silo:
         return beside / math.tan(math.radians(self.hopper_angle))
 
     @property
+    def hopper_area(self) -> float:
+        """What the two hopper walls cut off the box (0 for a flat base)."""
+        return 0.5 * (self.width - self.orifice) * self.hopper_height
+
+    @property
     def area(self) -> float:
         """The silo's area: its box less what the hopper walls cut off."""
-        return self.width * self.height - 0.5 * (self.width - self.orifice) * self.hopper_height
+        return self.width * self.height - self.hopper_area
 
     @property
     def axisymmetric(self) -> bool:
@@ -440,6 +445,13 @@ def _inside(point: NDArray[np.float64], polygon: NDArray[np.float64]) -> bool:
     with np.errstate(divide="ignore", invalid="ignore"):
         cross_x = xs + (y - ys) * (xs2 - xs) / (ys2 - ys)
     return bool(np.count_nonzero(straddle & (x < cross_x)) % 2)
+
+
+def mirrored(points: NDArray[np.float64], axis: float) -> NDArray[np.float64]:
+    """`points` (rows of x, y, ...) reflected in the vertical line x = `axis`."""
+    image = np.array(points, dtype=float)
+    image[:, 0] = 2 * axis - image[:, 0]
+    return image
 
 
 def _clip_left(polygon: NDArray[np.float64], axis: float) -> NDArray[np.float64]:

@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from . import foam
 from .fields import cell_volumes
-from .geometry import WEDGE_ANGLE, GeometryError, Scene, cell_size
+from .geometry import WEDGE_ANGLE, GeometryError, Scene, cell_size, mirrored
 
 MAX_EDGE_LEVELS = 4
 #: The least gap between two inserts, in cells of the bulk: snappyHexMesh
@@ -241,9 +241,7 @@ def half_domain_obstacle(scene: Scene, settings: MeshSettings) -> str | None:
     inserts = scene.inserts
     outlines = [np.asarray(insert.outline(), float) for insert in inserts]
     for insert, outline in zip(inserts, outlines):
-        mirrored = outline.copy()
-        mirrored[:, 0] = 2 * axis - mirrored[:, 0]
-        if any(_same_outline(mirrored, other, max(insert.size())) for other in outlines):
+        if any(_same_outline(mirrored(outline, axis), other, max(insert.size())) for other in outlines):
             continue
         if len(inserts) > 1:
             return (
@@ -365,10 +363,10 @@ class MeshQuality:
     shows here long before checkMesh fails."""
 
 
-def check(case: Path, scene: Scene, half: bool = False, share: float | None = None) -> MeshQuality:
-    """checkMesh's verdict and the inserts' area as meshed (on the half mesh,
-    its half); for an axisymmetric silo their volume, and the silo's, as the
-    wedge's cells (holding `share` of the silo) make them."""
+def check(case: Path, scene: Scene, share: float = 1.0) -> MeshQuality:
+    """checkMesh's verdict and the inserts' area as the mesh, which holds
+    `share` of the silo (RunConfig.domain_share: 1/2 on the half domain),
+    makes it; for an axisymmetric silo their volume, and the silo's."""
     log = foam.run(["checkMesh", "-constant"], case, log_name="checkMesh")
     text = log.read_text()
     cells = int(re.search(r"^\s*cells:\s+(\d+)", text, re.M).group(1))
@@ -376,16 +374,15 @@ def check(case: Path, scene: Scene, half: bool = False, share: float | None = No
     volumes = cell_volumes(case)
     silo = scene.silo
     if silo.axisymmetric:
-        assert share is not None, "an axisymmetric mesh's quality needs the wedge's share of the silo"
         meshed = volumes.sum() / share
         box = silo.volume
         exact = sum(insert.revolved_volume(silo.axis) for insert in scene.inserts)
     else:
+        # the mesh's own box: its height is a whole number of cells
         width, height, thickness = _extent(case)
-        fraction = 0.5 if half else 1.0
         meshed = volumes.sum() / thickness
-        box = width * height - fraction * 0.5 * (silo.width - silo.orifice) * silo.hopper_height
-        exact = sum(insert.exact_area() for insert in scene.inserts) * fraction
+        box = width * height - share * silo.hopper_area
+        exact = sum(insert.exact_area() for insert in scene.inserts) * share
     hole = box - meshed
     error = abs(hole - exact) / exact if exact > 0 else abs(hole) / box
     return MeshQuality(

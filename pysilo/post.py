@@ -31,6 +31,7 @@ from .fields import (
     grain_mass_table,
     read_field,
 )
+from .geometry import mirrored
 from .results import Cost, FlowRate, Results, StaticFraction
 from .run import RunRecord, check_due
 
@@ -48,6 +49,13 @@ def grain_mass_history(case: Path, rho_granular: float) -> tuple[NDArray, NDArra
         return grain_mass_table(case, rho_granular)
     except FileNotFoundError as exc:
         raise PostError(str(exc)) from exc
+
+
+def whole_silo_mass(case: Path, config: RunConfig) -> tuple[NDArray, NDArray]:
+    """(t, M(t)) of the whole silo: the mesh's grains over its share of it
+    (the half domain's, the wedge's)."""
+    t, mass = grain_mass_history(case, config.rheology.rho_bulk)
+    return t, mass / config.domain_share
 
 
 @dataclass
@@ -211,9 +219,7 @@ def static_fraction(case: Path, config: RunConfig, time: str) -> StaticFraction:
     if config.mesh.half:
         # the half domain's cells stand for their mirror images too: the
         # regions of inserts off the axis are counted on both sides
-        mirrored = centres.copy()
-        mirrored[:, 0] = 2 * silo.axis - mirrored[:, 0]
-        centres = np.vstack([centres, mirrored])
+        centres = np.vstack([centres, mirrored(centres, silo.axis)])
         area, grains, static = (np.concatenate([v, v]) for v in (area, grains, static))
     regions = above_insert_regions(centres, config)
     above = np.any(regions, axis=0) if len(regions) else np.zeros_like(grains)
@@ -264,9 +270,7 @@ def contour_plots(case: Path, config: RunConfig, time: str, out_dir: Path) -> li
     }
     if config.mesh.half:
         # the half domain shown as the whole silo: its mirror image in the axis
-        mirrored = centres.copy()
-        mirrored[:, 0] = 2 * config.scene.silo.axis - mirrored[:, 0]
-        centres = np.vstack([centres, mirrored])
+        centres = np.vstack([centres, mirrored(centres, config.scene.silo.axis)])
         alpha = np.concatenate([alpha, alpha])
         fields = {name: (np.concatenate([v, v]), label, cmap) for name, (v, label, cmap) in fields.items()}
     tri = Triangulation(centres[:, 0], centres[:, 1])
@@ -313,8 +317,7 @@ def post_process(case: Path, record: RunRecord | None = None) -> Results:
     case = Path(case)
     config = config_module.load(case / "pysilo.yaml")
     params = config.rheology
-    t, mass = grain_mass_history(case, params.rho_bulk)
-    mass = mass / config.domain_share  # the whole silo's grains
+    t, mass = whole_silo_mass(case, config)
     handover = spin_up_end(case, config)
     q = flow_rate(t, mass, params.phi_max * params.rho_s, after=handover, longest_plateau=True)
     field_times = [ft for ft in complete_field_times(case) if float(ft) > 0]
