@@ -33,6 +33,7 @@ License
 #include "EulerDdtScheme.H"
 #include "gaussConvectionScheme.H"
 #include "zeroGradientFvPatchFields.H"
+#include "gravityMeshObject.H"
 
 // * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * * //
 
@@ -51,20 +52,23 @@ void Foam::granular::pseudoDilatancy::read(const dictionary& dict)
     pName_ = dict.getOrDefault<word>("p", "p");
     dilatationBound_ = dict.getOrDefault<scalar>("dilatation_bound", 0.4);
     relaxationStrain_ = dict.getOrDefault<scalar>("relaxation_strain", 0.1);
+    unresolvedLayers_ = dict.getOrDefault<scalar>("unresolved_layers", 1);
 
     if
     (
         phiMin_ <= 0 || phiMin_ > phiMax_ || phiMax_ > 1 || phiGrad_ < 0
-     || relaxationStrain_ < 0 || dilatationBound_ < 0
+     || relaxationStrain_ < 0 || dilatationBound_ < 0 || unresolvedLayers_ < 0
     )
     {
         FatalIOErrorInFunction(dict)
             << "dilatancy needs 0 < phi_min <= phi_max <= 1, phi_grad >= 0"
-            << ", relaxation_strain >= 0 and dilatation_bound >= 0; got phi_min "
+            << ", relaxation_strain >= 0, dilatation_bound >= 0 and"
+            << " unresolved_layers >= 0; got phi_min "
             << phiMin_
             << ", phi_max " << phiMax_ << ", phi_grad " << phiGrad_
             << ", relaxation_strain " << relaxationStrain_
-            << ", dilatation_bound " << dilatationBound_ << exit(FatalIOError);
+            << ", dilatation_bound " << dilatationBound_
+            << ", unresolved_layers " << unresolvedLayers_ << exit(FatalIOError);
     }
 
     const dictionary& phaseDict = mixture_.subDict(mixture_.phase1Name());
@@ -179,6 +183,7 @@ Foam::granular::pseudoDilatancy::pseudoDilatancy
     phiGrad_(0),
     dilatationBound_(0.4),
     relaxationStrain_(0.1),
+    unresolvedLayers_(1),
     rhoS_("rho_s", dimDensity, 1),
     pName_("p")
 {
@@ -189,7 +194,8 @@ Foam::granular::pseudoDilatancy::pseudoDilatancy
         Info<< "Pseudo-dilatancy: phi_max " << phiMax_ << ", phi_min "
             << phiMin_ << ", phi_grad " << phiGrad_ << ", relaxation strain "
             << relaxationStrain_ << ", dilatation bound " << dilatationBound_
-            << endl;
+            << ", unresolved pressure " << unresolvedLayers_
+            << " grain layers' weight" << endl;
         allocate();
     }
 }
@@ -208,10 +214,32 @@ void Foam::granular::pseudoDilatancy::correct()
     const volScalarField& p = mesh.lookupObject<volScalarField>(pName_);
 
     // The viscosity's own shear rate and I, so that the packing and the
-    // friction follow one inertial number
+    // friction follow one inertial number where the pressure is resolved
     const volScalarField gammaDot(mixture_.nuModel1().strainRate());
-    volScalarField& I = inertialNumber_();
-    I = law_->I(gammaDot, max(p, dimensionedScalar(dimPressure, Zero)));
+    const volScalarField pPlus(max(p, dimensionedScalar(dimPressure, Zero)));
+    inertialNumber_() = law_->I(gammaDot, pPlus);
+
+    // Below the weight of about one layer of grains, phi_max rho_s |g| d,
+    // a continuum's pressure does not resolve the grains' contacts, and
+    // there I(p) -> infinity would send the packing's target to phi_min
+    // wherever a heap's or an insert's underside pressure touches zero;
+    // the step's next pressure answers with a rise, and the pressure
+    // alternates from step to step and can run away (docs/dilatancy.md,
+    // "Unresolved pressure"). So the packing's target is taken at
+    // max(p, p_u), and below p_u the grains are not compacted towards it
+    // in proportion to p/p_u: a free jet keeps the packing it left with.
+    const meshObjects::gravity& g = meshObjects::gravity::New(mesh.time());
+    const dimensionedScalar pUnresolved
+    (
+        "pUnresolved",
+        dimPressure,
+        unresolvedLayers_*phiMax_*rhoS_.value()*mag(g.value())
+       *law_->d().value()
+    );
+    const volScalarField Ipacking
+    (
+        law_->I(gammaDot, max(p, pUnresolved))
+    );
 
     // The packing, and bulk density, that the local I calls for
     const dimensionedScalar densityContrast(rhoS_ - mixture_.rho2());
@@ -220,7 +248,7 @@ void Foam::granular::pseudoDilatancy::correct()
         mixture_.rho2()
       + max
         (
-            phiMax_ - phiGrad_*I,
+            phiMax_ - phiGrad_*Ipacking,
             dimensionedScalar("phi_min", dimless, phiMin_)
         )*densityContrast
     );
@@ -234,10 +262,8 @@ void Foam::granular::pseudoDilatancy::correct()
     // (docs/dilatancy.md). The rate is bounded by dilatation_bound |gd| (a
     // dilatancy angle): the dilatation is taken from the last corrector's
     // shear rate, and where it exceeds about |gd| the lag's feedback through
-    // the velocity runs away within a few steps. At the default bound (0.4)
-    // Q is within 0.2% (uniform mesh) to about 1% (refined orifice) of the
-    // unbounded model's, iterated with more outer correctors
-    // (docs/dilatancy.md, "The dilatation bound").
+    // the velocity runs away within a few steps (docs/dilatancy.md, "The
+    // dilatation bound").
     const volScalarField& alpha1 = mixture_.alpha1();
     const volScalarField& rho1Old = rho1_->oldTime();
     const dimensionedScalar deltaT(mesh.time().deltaT());
@@ -252,32 +278,50 @@ void Foam::granular::pseudoDilatancy::correct()
     const volScalarField bulk(pos0(alpha1 - 0.5));
     volScalarField& dilatation = dilatation_();
     dilatation = -bulk*(rho1Eq - rho1Old)/rho1Old*relaxationRate;
+    const volScalarField compaction(neg(dilatation));
+    dilatation *=
+        scalar(1) - compaction + compaction*min(pPlus/pUnresolved, scalar(1));
     const volScalarField dilatationBound(dilatationBound_*bulk*gammaDot);
     dilatation = max(min(dilatation, dilatationBound), -dilatationBound);
 
-    // d(dilatation)/dp, through rho1Eq's packing, which grows with p as
-    // d(phi)/dp = phi_grad I/(2 p) where neither it nor the bound is
-    // clipping. The pressure equation takes it implicitly, as a compressible
-    // solver takes its psi.
+    // d(dilatation)/dp, which the pressure equation takes implicitly, as a
+    // compressible solver takes its psi. Above p_u it is that of rho1Eq's
+    // packing, d(phi)/dp = phi_grad I/(2 p), where neither it nor the bound
+    // is clipping; below p_u a compaction's p/p_u, continued linearly
+    // below p = 0 so that its slope has no jump there (the dilatation that
+    // is met at the end of a step is the same).
     const volScalarField::Internal& pInt = p();
-    const scalarField& Ic = I.primitiveField();
+    const scalarField& Ic = Ipacking.primitiveField();
     const scalarField& gd = gammaDot.primitiveField();
     const scalarField& rate = relaxationRate.primitiveField();
+    const scalarField& rhoEq = rho1Eq.primitiveField();
+    const scalar pu = pUnresolved.value();
     scalarField& dSdp = dilatationPressureDerivative_().primitiveFieldRef();
 
     forAll(dSdp, celli)
     {
-        const bool free =
+        const bool unclipped =
             alpha1[celli] >= 0.5
-         && phiMax_ - phiGrad_*Ic[celli] > phiMin_
-         && pInt[celli] > SMALL
          && mag(dilatation[celli]) < dilatationBound_*gd[celli];
 
-        dSdp[celli] =
-            free
-          ? -1/rho1Old[celli]*densityContrast.value()*rate[celli]
-           *phiGrad_*Ic[celli]/(2*pInt[celli])
-          : 0;
+        if (!unclipped)
+        {
+            dSdp[celli] = 0;
+        }
+        else if (pInt[celli] > pu)
+        {
+            dSdp[celli] =
+                phiMax_ - phiGrad_*Ic[celli] > phiMin_
+              ? -1/rho1Old[celli]*densityContrast.value()*rate[celli]
+               *phiGrad_*Ic[celli]/(2*pInt[celli])
+              : 0;
+        }
+        else
+        {
+            const scalar atUnresolved =
+                -(rhoEq[celli] - rho1Old[celli])/rho1Old[celli]*rate[celli];
+            dSdp[celli] = atUnresolved < 0 ? atUnresolved/pu : 0;
+        }
     }
 
     pStar_() = p;

@@ -60,6 +60,13 @@ Description
     step; with it Q falls with the time step without a limit
     (docs/dilatancy.md).
 
+    Below the weight of unresolved_layers layers of grains, p_u =
+    unresolved_layers phi_max rho_s |g| d, the continuum's pressure does
+    not resolve the grains' contacts: the packing's target is taken at
+    max(p, p_u), and a compaction is scaled by p/p_u there, so that a free
+    jet keeps its packing and a heap's or an insert's underside pressure
+    touching zero does not send the target to phi_min.
+
     The mixture's viscosity is a kinematic nu divided by the phase's
     constant "rho", so the viscous stress is given the density the mixture
     divided by (stressDensity) rather than the dilated rho.
@@ -74,6 +81,7 @@ Description
         phi_grad    0.2;
         dilatation_bound 0.4;    // optional
         relaxation_strain 0.1;   // optional
+        unresolved_layers 1;     // optional
     }
     \endverbatim
     d, rho_s, the shear rate and I are the granular phase's own (its
@@ -125,6 +133,7 @@ class pseudoDilatancy
         scalar phiGrad_;
         scalar dilatationBound_;
         scalar relaxationStrain_;
+        scalar unresolvedLayers_;
         //- The granular phase's friction law: its d, rho_s and I
         autoPtr<muILaw> law_;
         dimensionedScalar rhoS_;
