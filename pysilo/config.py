@@ -161,7 +161,7 @@ class RunConfig:
             raise ConfigError(f"rheology.phi_max = {r.phi_max} must be at most 1")
         if not isinstance(r.phi_min, (int, float)) or not 0 < r.phi_min <= r.phi_max:
             raise ConfigError(f"rheology.phi_min = {r.phi_min!r} must be in (0, phi_max = {r.phi_max}]")
-        for name in ("phi_grad", "relaxation_strain", "dilatation_bound", "A", "g_insert"):
+        for name in ("phi_grad", "relaxation_strain", "dilatation_bound", "unresolved_layers", "A", "g_insert"):
             value = getattr(r, name)
             if not isinstance(value, (int, float)) or value < 0:
                 raise ConfigError(f"rheology.{name} = {value!r} must be a number >= 0")

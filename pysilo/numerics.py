@@ -165,6 +165,7 @@ def transport_values(
         "phi_grad": params.phi_grad,
         "relaxation_strain": params.relaxation_strain,
         "dilatation_bound": params.dilatation_bound,
+        "unresolved_layers": params.unresolved_layers,
         "A": params.A,
         "continuation_time": continuation[0],
         "continuation_start": continuation[1],

@@ -16,7 +16,9 @@ from numpy.typing import ArrayLike, NDArray
 class MuIParameters:
     """Coefficients of the rheology (defaults: docs/model.md).
 
-    phi_min and phi_grad are the pseudo-dilatancy's (docs/model.md), A and
+    phi_min, phi_grad, relaxation_strain, dilatation_bound and
+    unresolved_layers (the pressure, in layers of grains, below which the
+    packing is not driven by I) are the pseudo-dilatancy's (docs/model.md), A and
     g_insert (the insert's fixed fluidity) the nonlocal model's (docs/model.md);
     the base model ignores them.
     """
@@ -35,6 +37,7 @@ class MuIParameters:
     phi_grad: float = 0.2
     relaxation_strain: float = 0.1
     dilatation_bound: float = 0.4
+    unresolved_layers: float = 1.0
     A: float = 0.5
     g_insert: float = 1e-3
 

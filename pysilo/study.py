@@ -324,7 +324,7 @@ def _dt_error(config: config_module.RunConfig) -> float | None:
 
 
 #: The rheology parameters that only an extension reads
-_DILATANCY_PARAMETERS = ("phi_min", "phi_grad", "relaxation_strain", "dilatation_bound")
+_DILATANCY_PARAMETERS = ("phi_min", "phi_grad", "relaxation_strain", "dilatation_bound", "unresolved_layers")
 _NONLOCAL_PARAMETERS = ("A", "g_insert")
 
 
