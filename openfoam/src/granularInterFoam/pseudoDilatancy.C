@@ -278,9 +278,13 @@ void Foam::granular::pseudoDilatancy::correct()
     const volScalarField bulk(pos0(alpha1 - 0.5));
     volScalarField& dilatation = dilatation_();
     dilatation = -bulk*(rho1Eq - rho1Old)/rho1Old*relaxationRate;
-    const volScalarField compaction(neg(dilatation));
-    dilatation *=
-        scalar(1) - compaction + compaction*min(pPlus/pUnresolved, scalar(1));
+    if (pUnresolved.value() > 0)
+    {
+        const volScalarField compaction(neg(dilatation));
+        dilatation *=
+            scalar(1) - compaction
+          + compaction*min(pPlus/pUnresolved, scalar(1));
+    }
     const volScalarField dilatationBound(dilatationBound_*bulk*gammaDot);
     dilatation = max(min(dilatation, dilatationBound), -dilatationBound);
 
@@ -308,7 +312,7 @@ void Foam::granular::pseudoDilatancy::correct()
         {
             dSdp[celli] = 0;
         }
-        else if (pInt[celli] > pu)
+        else if (pInt[celli] > max(pu, SMALL))
         {
             dSdp[celli] =
                 phiMax_ - phiGrad_*Ic[celli] > phiMin_
@@ -316,11 +320,15 @@ void Foam::granular::pseudoDilatancy::correct()
                *phiGrad_*Ic[celli]/(2*pInt[celli])
               : 0;
         }
-        else
+        else if (pu > 0)
         {
             const scalar atUnresolved =
                 -(rhoEq[celli] - rho1Old[celli])/rho1Old[celli]*rate[celli];
             dSdp[celli] = atUnresolved < 0 ? atUnresolved/pu : 0;
+        }
+        else
+        {
+            dSdp[celli] = 0;
         }
     }
 

@@ -65,7 +65,8 @@ Description
     not resolve the grains' contacts: the packing's target is taken at
     max(p, p_u), and a compaction is scaled by p/p_u there, so that a free
     jet keeps its packing and a heap's or an insert's underside pressure
-    touching zero does not send the target to phi_min.
+    touching zero does not send the target to phi_min; unresolved_layers 0
+    takes the target at the continuum's p everywhere.
 
     The mixture's viscosity is a kinematic nu divided by the phase's
     constant "rho", so the viscous stress is given the density the mixture
