@@ -19,7 +19,7 @@ NARROW_BOX = dict(NARROW_SILO, cells_across=40)
 
 @pytest.mark.parametrize(
     "name, value, allowed",
-    [("relaxation_strain", -0.1, ">= 0"), ("dilatation_bound", -1.0, ">= 0")],
+    [("relaxation_strain", -0.1, ">= 0"), ("dilatation_bound", -1.0, ">= 0"), ("unresolved_layers", -1.0, ">= 0")],
 )
 def test_dilatancy_parameters_are_checked(name, value, allowed):
     with pytest.raises(config.ConfigError, match=f"rheology.{name} = {value!r} must be a number {allowed}"):
@@ -218,10 +218,11 @@ def test_interrupted_dilatant_run_resumes_where_it_stopped(tmp_path, foam_env):
 
 
 def test_packing_and_viscosity_see_one_inertial_number(tmp_path, foam_env):
-    # The packing's I, which the solver writes, against the I that the
-    # viscosity was made with: eta = mu(I)/I d sqrt(p rho_s) below the cap.
-    # Both are made at the start of a step, from the previous step's p, so
-    # every step is written. Where the grains dilate, |D| and its
+    # The I that the solver writes, the packing's where p is above one
+    # grain layer's weight (and taken at that weight below it), against the
+    # I that the viscosity was made with: eta = mu(I)/I d sqrt(p rho_s)
+    # below the cap. Both are made at the start of a step, from the
+    # previous step's p, so every step is written. Where the grains dilate, |D| and its
     # deviatoric part differ: a packing made from another shear rate than
     # the viscosity's fails this.
     params = MuIParameters()
