@@ -49,6 +49,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from pysilo import case, config, post, run, validation  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
 from pysilo.mesh_error import UNRECORDED_MAX_CO  # noqa: E402
+from pysilo.numerics import silo_numerics  # noqa: E402
 from pysilo.study import SPIN_UP  # noqa: E402
 
 SILOS = {
@@ -113,6 +114,12 @@ def one_run(job: tuple) -> dict:
     }
     if variant in MODEL_VARIANTS:
         data["run"].update(model=MODEL_VARIANTS[variant], spin_up=SPIN_UP)
+    if args.get("scale_co"):
+        # both limits of the step halve together: where the Courant limit
+        # binds (the nonlocal models), max dt alone leaves the step as it is
+        defaults = silo_numerics(MODEL_VARIANTS.get(variant, "base"))
+        data["numerics"]["max_co"] = defaults.max_co * dt / defaults.max_delta_t
+        data["numerics"]["max_alpha_co"] = defaults.max_alpha_co * dt / defaults.max_delta_t
     configured = config.from_mapping(data)
     # the step is the smaller of max dt and the Courant limit's: the study's
     # error columns look a row up by both
@@ -316,6 +323,11 @@ def main() -> int:
         metavar="VARIANT[:DT,DT...]",
         help=f"any of {', '.join(VARIANTS)}; after a colon, that variant's own max dts instead of --dts",
     )
+    parser.add_argument(
+        "--scale-co",
+        action="store_true",
+        help="scale the Courant limits with max dt (max Co = its default x max dt / the default max dt)",
+    )
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--dir", default="runs/bench-timestep")
     parser.add_argument("--docs", action="store_true", help="write docs/timestep-study.{md,csv}")
@@ -333,6 +345,7 @@ def main() -> int:
         "half": args.half,
         "end_time": args.end_time,
         "no_run": args.no_run,
+        "scale_co": args.scale_co,
     }
     plan = []
     for spec in args.variants:
