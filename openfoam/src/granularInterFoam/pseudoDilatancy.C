@@ -280,23 +280,30 @@ void Foam::granular::pseudoDilatancy::correct()
     dilatation = -bulk*(rho1Eq - rho1Old)/rho1Old*relaxationRate;
     if (pUnresolved.value() > 0)
     {
+        // p/p_u, not p+/p_u: continued below p = 0 (a tension pulls the
+        // grains apart), the dilatation is linear in p across p = 0, as the
+        // pressure equation takes it; clipped at p = 0, a compaction that
+        // drew the pressure below zero vanished in the next step, and above
+        // the orifice the pressure alternated until the step collapsed
         const volScalarField compaction(neg(dilatation));
         dilatation *=
             scalar(1) - compaction
-          + compaction*min(pPlus/pUnresolved, scalar(1));
+          + compaction*min(p/pUnresolved, scalar(1));
     }
     const volScalarField dilatationBound(dilatationBound_*bulk*gammaDot);
     dilatation = max(min(dilatation, dilatationBound), -dilatationBound);
 
     // d(dilatation)/dp, which the pressure equation takes implicitly, as a
     // compressible solver takes its psi. Above p_u it is that of rho1Eq's
-    // packing, d(phi)/dp = phi_grad I/(2 p), where neither it nor the bound
-    // is clipping; below p_u a compaction's p/p_u, continued linearly
-    // below p = 0 so that its slope has no jump there (the dilatation that
-    // is met at the end of a step is the same).
+    // packing, d(phi)/dp = phi_grad I/(2 p), where the packing's target is
+    // above phi_min; below p_u a compaction's p/p_u. It is kept where the
+    // dilatation bound clips: the term dS/dp (p - p*) vanishes as the
+    // pressure settles, so it only damps the change of p from step to step,
+    // and without it a cell held at the bound saw a constant source, its
+    // pressure overshot past the bound's other side, and the pressure
+    // alternated (docs/dilatancy.md, "Unresolved pressure").
     const volScalarField::Internal& pInt = p();
     const scalarField& Ic = Ipacking.primitiveField();
-    const scalarField& gd = gammaDot.primitiveField();
     const scalarField& rate = relaxationRate.primitiveField();
     const scalarField& rhoEq = rho1Eq.primitiveField();
     const scalar pu = pUnresolved.value();
@@ -304,11 +311,7 @@ void Foam::granular::pseudoDilatancy::correct()
 
     forAll(dSdp, celli)
     {
-        const bool unclipped =
-            alpha1[celli] >= 0.5
-         && mag(dilatation[celli]) < dilatationBound_*gd[celli];
-
-        if (!unclipped)
+        if (alpha1[celli] < 0.5)
         {
             dSdp[celli] = 0;
         }
