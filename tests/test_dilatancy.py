@@ -134,17 +134,12 @@ def test_both_gives_one_flow_rate_whatever_the_spin_up(tmp_path, foam_env):
     assert q[22.0].Q == pytest.approx(q[8.0].Q, rel=0.02)
 
 
-#: max dt 0.02 with OpenFOAM's ddtCorr coefficient, where the full discharge
-#: keeps its grain mass; at the dilatancy's defaults (max dt 0.005,
-#: coefficient 1) the bounds on rho_1 remove 0.5% of it near the end and the
-#: layer still moves at t = 100 to 120 (docs/dilatancy.md): a known defect
+#: the dilatancy's defaults (max dt 0.005, ddtCorr coefficient 1) and max
+#: dt 0.02 with OpenFOAM's coefficient: both keep the grain mass, and the
+#: last heaps drain alike (docs/dilatancy.md, "Mass conservation")
 _FULL_DISCHARGE_NUMERICS = [
     pytest.param(SILO_NUMERICS, id="dt0.02-openfoam-coefficient"),
-    pytest.param(
-        silo_numerics("dilatancy"),
-        id="defaults",
-        marks=pytest.mark.xfail(strict=True, reason="the bounds on rho_1 remove 0.5% of the grain mass"),
-    ),
+    pytest.param(silo_numerics("dilatancy"), id="defaults"),
 ]
 
 
@@ -173,7 +168,7 @@ def test_a_full_discharge_stays_bounded_and_keeps_its_grain_mass(tmp_path, foam_
     print(f"rate over t = 0 to 10: {rate(0, 10):.3f}, over t = 100 to 120: {rate(100, 120):.3f}")
     assert lost > 0.6 * result.grain_mass[0]
     assert rate(100, 120) < 0.1 * rate(0, 10)  # it has all but stopped
-    # measured -3.8e-7 (docs/dilatancy.md)
+    # measured +4.9e-11 and -2.7e-9 (docs/dilatancy.md)
     assert abs(out - lost) <= 0.005 * lost
 
 
@@ -287,5 +282,6 @@ def test_the_default_dilatation_bound_leaves_the_unbounded_models_flow_rate(tmp_
         assert record.status == "completed", record.status
         q[name] = post.post_process(folder, record).flow_rate
     print(f"\nnarrow silo, dilatancy: Q {q['default'].Q:.3f} at the default bound, {q['unbounded'].Q:.3f} unbounded")
-    # measured 13.104 +- 0.032 and 13.087 +- 0.028; at a bound of 0.2, 14.405
+    # measured 13.478 and 13.373 (with unresolved_layers 0: 13.104 and 13.087;
+    # at a bound of 0.2, 14.405)
     assert q["default"].Q == pytest.approx(q["unbounded"].Q, rel=0.01)
