@@ -63,7 +63,8 @@ Description
     Below the weight of unresolved_layers layers of grains, p_u =
     unresolved_layers phi_max rho_s |g| d, the continuum's pressure does
     not resolve the grains' contacts: the packing's target is taken at
-    max(p, p_u), and a compaction is scaled by p/p_u there, so that a free
+    max(p, p_u), and a compaction is scaled by p/p_u there (a dilation
+    where p < 0, as the pressure equation linearises it), so that a free
     jet keeps its packing and a heap's or an insert's underside pressure
     touching zero does not send the target to phi_min; unresolved_layers 0
     takes the target at the continuum's p everywhere.
