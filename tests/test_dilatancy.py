@@ -106,9 +106,9 @@ def test_coarse_silo_discharges_after_a_base_spin_up(tmp_path, foam_env, model):
         f"\nnarrow silo, {model} after a 15-unit base spin-up: Q = {q[model].Q:.3f} "
         f"+- {q[model].uncertainty:.3f}, base {q['base'].Q:.3f}, ratio {q[model].Q / q['base'].Q:.3f}"
     )
-    # it flows after the spin-up: the dilatancy at 14.58 against the base
-    # model's 25.38, `both` (A rising over run.continuation) at about 13.9,
-    # while its creeping state drains at about 0.01 of it (docs/dilatancy.md)
+    # it flows after the spin-up: the dilatancy at 13.342 against the base
+    # model's 25.383, `both` (A rising over run.continuation) at 13.373,
+    # while its creeping state drained at about 0.01 of it (docs/dilatancy.md)
     assert 0.3 * q["base"].Q < q[model].Q < q["base"].Q
 
 
@@ -128,8 +128,9 @@ def test_both_gives_one_flow_rate_whatever_the_spin_up(tmp_path, foam_env):
         record = run.run_configured(folder, progress=False)
         q[spin_up] = post.post_process(folder, record).flow_rate
     print(f"\nboth after spin-ups of 8 and 22: Q {q[8.0].Q:.3f} +- {q[8.0].uncertainty:.3f}, {q[22.0].Q:.3f}")
-    # measured 13.83 and 13.91 over t = 26 to 32 (docs/dilatancy.md); jumped
-    # to A = 0.5 without the rise, the same spin-up creeps at 0.27
+    # measured 13.298 and 13.408 (with unresolved_layers 0, rates of 13.83
+    # and 13.91 over t = 26 to 32: docs/dilatancy.md); jumped to A = 0.5
+    # without the rise, the same spin-up crept at 0.27
     assert q[8.0].Q > 10.0
     assert q[22.0].Q == pytest.approx(q[8.0].Q, rel=0.02)
 
