@@ -102,7 +102,12 @@ def one_run(job: tuple) -> dict:
     variant, cells, dt, args = job
     solver, numerics = VARIANTS[variant]
     levels = args["orifice_refinement"]
-    folder = Path(args["dir"]) / (f"{variant}-{cells}" + (f"-orifice{levels}" if levels else "") + f"-dt{dt:g}")
+    folder = Path(args["dir"]) / (
+        f"{variant}-{cells}"
+        + (f"-orifice{levels}" if levels else "")
+        + f"-dt{dt:g}"
+        + ("-scaled-co" if args.get("scale_co") else "")
+    )
     row = {"variant": variant, "solver": solver, "cells_across": cells, "orifice_refinement": levels, "max_dt": dt}
     results_file = folder / results_module.RESULTS_NAME
     data = {
