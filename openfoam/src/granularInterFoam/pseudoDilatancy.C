@@ -282,9 +282,7 @@ void Foam::granular::pseudoDilatancy::correct()
     {
         // p/p_u, not p+/p_u: continued below p = 0 (a tension pulls the
         // grains apart), the dilatation is linear in p across p = 0, as the
-        // pressure equation takes it; clipped at p = 0, a compaction that
-        // drew the pressure below zero vanished in the next step, and above
-        // the orifice the pressure alternated until the step collapsed
+        // pressure equation's slope below takes it
         const volScalarField compaction(neg(dilatation));
         dilatation *=
             scalar(1) - compaction
