@@ -246,18 +246,19 @@ def test_packing_and_viscosity_see_one_inertial_number(tmp_path, foam_env):
     # made from the same I: the packing's target at max(p, p_u), the
     # relaxation over gamma_c taken implicitly over the step from the
     # density the step started with, a compaction scaled by p/p_u, the bound
-    shear_rate = inertial[flowing] * np.sqrt(p[flowing] / params.rho_s) / params.d
+    p_flowing = p[flowing]
+    shear_rate = inertial[flowing] * np.sqrt(p_flowing / params.rho_s) / params.d
     p_unresolved = params.unresolved_layers * params.phi_max * params.rho_s * 1.0 * params.d  # |g| = 1
-    target_i = shear_rate * params.d / np.sqrt(np.maximum(p[flowing], p_unresolved) / params.rho_s)
+    target_i = rheology.inertial_number(shear_rate, np.maximum(p_flowing, p_unresolved), params)
     target = np.maximum(params.phi_max - params.phi_grad * target_i, params.phi_min)
     target_rho = params.rho_air + target * (params.rho_s - params.rho_air)
     start_rho = read_field(folder, "rho.granular", before)[flowing]
     step = float(last) - float(before)
     model = -(target_rho - start_rho) / start_rho * shear_rate / (params.relaxation_strain + shear_rate * step)
-    model = np.where(model < 0, model * np.minimum(p[flowing] / p_unresolved, 1.0), model)
+    model = np.where(model < 0, model * np.minimum(p_flowing / p_unresolved, 1.0), model)
     model = np.clip(model, -params.dilatation_bound * shear_rate, params.dilatation_bound * shear_rate)
     written = read_field(folder, "dilatation", last)[flowing]
-    unresolved = p[flowing] < p_unresolved
+    unresolved = p_flowing < p_unresolved
     assert np.count_nonzero(unresolved) >= 5 and np.count_nonzero(written > 0.01) >= 5
     apart = np.abs(model - written).max()
     print(f"dilatation against the model's: {apart:.1e}, {np.count_nonzero(unresolved)} below p_u")
