@@ -6,6 +6,7 @@ and fluidity, momentum, pressure correctors) and OpenFOAM's own (the linear
 solves, the function objects, the writes).
 
     .venv/bin/python benchmarks/step_profile.py --models base nonlocal dilatancy --span 4
+    .venv/bin/python benchmarks/step_profile.py --models base --geometries planar axisymmetric --shape none
 
 Each model runs the default configuration (the diamond, the default mesh and
 domain); an extension starts after a base spin-up of --spin-up and only its
@@ -59,10 +60,15 @@ def total(triggers: list[dict[str, object]], pattern: str) -> tuple[float, int]:
     return sum(float(t["totalTime"]) for t in chosen), int(sum(float(t["calls"]) for t in chosen))
 
 
-def profile(model: str, span: float, spin_up: float, root: Path) -> dict[str, object]:
-    folder = root / model
+def profile(model: str, span: float, spin_up: float, root: Path, geometry: str, shape: str | None) -> dict[str, object]:
+    folder = root / (model if geometry == "planar" else f"{model}-{geometry}")
     extension = model != "base"
-    data = {"run": {"model": model, "end_time": spin_up + span if extension else span, "stop_tolerance": 0}}
+    data: dict[str, dict[str, object]] = {
+        "run": {"model": model, "end_time": spin_up + span if extension else span, "stop_tolerance": 0},
+        "silo": {"geometry": geometry},
+    }
+    if shape is not None:
+        data["insert"] = {"shape": shape}
     if extension:
         data["run"]["spin_up"] = spin_up
     cfg = config.from_mapping(data)
@@ -83,7 +89,7 @@ def profile(model: str, span: float, spin_up: float, root: Path) -> dict[str, ob
         )
     shares = {label: total(triggers, pattern)[0] / loop for label, pattern in SCOPES}
     return {
-        "model": model,
+        "model": model if geometry == "planar" else f"{model} ({geometry[:5]})",
         "cells": cells(folder),
         "steps": own_steps,
         "loop": loop,
@@ -103,18 +109,24 @@ def main() -> int:
     parser.add_argument("--models", nargs="+", default=["base", "nonlocal", "dilatancy"])
     parser.add_argument("--span", type=float, default=4.0, help="simulated time profiled per model")
     parser.add_argument("--spin-up", type=float, default=15.0, help="base spin-up of the extensions")
+    parser.add_argument("--geometries", nargs="+", default=["planar"], choices=["planar", "axisymmetric"])
+    parser.add_argument("--shape", default=None, help="the insert (default: the default case's)")
     parser.add_argument("--root", type=Path, default=Path("runs/step-profile"))
     args = parser.parse_args()
-    rows = [profile(model, args.span, args.spin_up, args.root) for model in args.models]
-    print(f"{'':28s}" + "".join(f"{r['model']:>12s}" for r in rows))
-    print(f"{'domain, cells':28s}" + "".join(f"{r['domain'] + ' ' + str(r['cells']):>12s}" for r in rows))
-    print(f"{'steps profiled':28s}" + "".join(f"{r['steps']:12d}" for r in rows))
-    print(f"{'ms per step':28s}" + "".join(f"{1e3 * r['loop'] / r['steps']:12.2f}" for r in rows))
-    print(f"{'us per cell and step':28s}" + "".join(f"{1e6 * r['loop'] / r['steps'] / r['cells']:12.3f}" for r in rows))
+    rows = [
+        profile(model, args.span, args.spin_up, args.root, geometry, args.shape)
+        for geometry in args.geometries
+        for model in args.models
+    ]
+    print(f"{'':28s}" + "".join(f"{r['model']:>14s}" for r in rows))
+    print(f"{'domain, cells':28s}" + "".join(f"{r['domain'] + ' ' + str(r['cells']):>14s}" for r in rows))
+    print(f"{'steps profiled':28s}" + "".join(f"{r['steps']:14d}" for r in rows))
+    print(f"{'ms per step':28s}" + "".join(f"{1e3 * r['loop'] / r['steps']:14.2f}" for r in rows))
+    print(f"{'us per cell and step':28s}" + "".join(f"{1e6 * r['loop'] / r['steps'] / r['cells']:14.3f}" for r in rows))
     for label, _ in SCOPES:
-        print(f"{label:28s}" + "".join(f"{100 * r['shares'][label]:11.1f}%" for r in rows))
+        print(f"{label:28s}" + "".join(f"{100 * r['shares'][label]:13.1f}%" for r in rows))
     rest = [1 - sum(r["shares"][lbl] for lbl, _ in SCOPES if not lbl.startswith("  ")) for r in rows]
-    print(f"{'rest (Courant numbers, ...)':28s}" + "".join(f"{100 * x:11.1f}%" for x in rest))
+    print(f"{'rest (Courant numbers, ...)':28s}" + "".join(f"{100 * x:13.1f}%" for x in rest))
     return 0
 
 

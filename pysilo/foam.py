@@ -31,6 +31,16 @@ def data_dir(name: str) -> Path:
     return packaged if packaged.is_dir() else PROJECT_ROOT / _SOURCE_DATA[name]
 
 
+#: OpenFOAM makes and drops whole fields many times a step. glibc serves a
+#: block above 128 kB with its own mmap and gives the heap's top back at
+#: once, so each such field costs fresh pages, zeroed by the kernel: on a
+#: wedge, whose front and back patches carry a value per cell (an empty
+#: patch carries none), that was about a quarter of a step. Keeping freed
+#: memory in the heap makes a wedge step 30% cheaper and a planar one 3%
+#: (docs/cost.md), with the same results and the same peak memory.
+MALLOC_TUNABLES = "glibc.malloc.mmap_threshold=536870912:glibc.malloc.trim_threshold=536870912"
+
+
 class FoamError(RuntimeError):
     """An OpenFOAM command failed; the message names the case and the log."""
 
@@ -62,6 +72,7 @@ class FoamEnvironment:
         env["OMPI_ALLOW_RUN_AS_ROOT_CONFIRM"] = "1"
         # Keep OpenFOAM from using more threads than the machine is asked for
         env.setdefault("OMP_NUM_THREADS", "1")
+        env.setdefault("GLIBC_TUNABLES", MALLOC_TUNABLES)
         return env
 
 
