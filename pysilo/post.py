@@ -3,7 +3,8 @@
 Q comes from a straight-line fit of the granular mass M(t) over a steady
 window found from the data: the discharge rate -dM/dt, smoothed over
 `smoothing` time units, must stay within `tolerance` of the median rate of
-the second half of the run from the window's start to its end. The window
+the second half of the run from the window's start to its end, less a
+start-up overshoot at its head (found by the marginal standard error rule). The window
 ends before the silo has lost `max_drained` of its fill (the end of the
 discharge is not steady). Q's uncertainty is the larger of the fit's
 standard error and half the difference between the two halves' rates.
@@ -61,8 +62,9 @@ def whole_silo_mass(case: Path, config: RunConfig) -> tuple[NDArray, NDArray]:
 @dataclass
 class ConvergenceWatch:
     """Answers, during a run, whether Q has converged: every `check_every`
-    time units it fits Q to the grain mass so far; converged once the fit's
-    window spans `min_window` and Q has moved by at most `tolerance` (relative)
+    time units it fits Q to the grain mass so far; converged once the rate
+    has been within the fit's band for `min_window` (the fit's window and any
+    overshoot left out ahead of it) and Q has moved by at most `tolerance` (relative)
     since the last check, with an uncertainty within `tolerance` too."""
 
     case: Path
@@ -84,7 +86,7 @@ class ConvergenceWatch:
             q = flow_rate(*grain_mass_history(self.case, self.rho_granular), self.phi_rho_s, after=after)
         except (PostError, ValueError, np.linalg.LinAlgError):
             return False
-        if q.window[1] - q.window[0] < self.min_window:
+        if q.settled_span < self.min_window:
             return False
         previous = self.history[-1][1] if self.history else None
         self.history.append((t, q.Q))
@@ -121,6 +123,7 @@ def flow_rate(
     phi_rho_s: float,
     smoothing: float = 2.0,
     tolerance: float = 0.1,
+    settled: float = 0.01,
     max_drained: float = 0.6,
     after: float = 0.0,
     longest_plateau: bool = False,
@@ -128,7 +131,8 @@ def flow_rate(
     """Q = -(dM/dt)/(phi_max rho_s) over the automatically found steady window
     (which starts no earlier than `after`: the end of a spin-up): from the
     last time the smoothed rate left the band of `tolerance` around the
-    second half's median. Where that leaves too short a window (a fast silo
+    second half's median, less a start-up overshoot at its head
+    (`_overshoot`). Where that leaves too short a window (a fast silo
     whose rate dips before the end) and `longest_plateau` is set, the longest
     stretch whose smoothed rate spreads by at most `tolerance` of its mean."""
     if len(t) < 10:
@@ -160,6 +164,13 @@ def flow_rate(
 
     if longest_plateau and too_short(t[window]):
         window = _longest_plateau(smooth, tolerance)
+    overshoot = None
+    if not too_short(t[window]):
+        head = _overshoot(t[window], mass[window], smoothing, settled)
+        if head:
+            start = window.start or 0
+            overshoot = (float(t[start]), float(t[start + head]))
+            window = slice(start + head, window.stop)
     tw, mw = t[window], mass[window]
     if too_short(tw):
         raise PostError(
@@ -180,7 +191,38 @@ def flow_rate(
         first_half=float(q1),
         second_half=float(q2),
         fit_standard_error=se,
+        overshoot=overshoot,
     )
+
+
+def _overshoot(t: NDArray, mass: NDArray, bin_width: float, settled: float) -> int:
+    """How many leading samples of a window are a start-up overshoot: the
+    head that the marginal standard error rule (MSER; White, Simulation 69,
+    1997) finds, on the window's rate in bins of `bin_width` and within its
+    first half, where that head's mean rate is above the rest's by more than
+    `settled` (relative) and by more than three of its standard errors; it
+    ends with the last of its bins off the rest's mean by more than `settled`. A
+    cylinder's rate overshoots its plateau by 7% inside the band before it
+    settles; kept, that head would hold Q high and keep the two halves of the
+    window apart, so the automatic stop would never agree. A rate that
+    approaches its plateau from below is left whole: its slow rise is what
+    the two halves' difference, Q's uncertainty, carries."""
+    edges = np.arange(t[0], t[-1] + 1e-9 * bin_width, bin_width)
+    if len(edges) < 5:
+        return 0
+    rate = -np.diff(np.interp(edges, t, mass)) / bin_width
+    n = len(rate)
+    d = int(np.argmin([np.var(rate[k:]) / (n - k) for k in range(n // 2 + 1)]))
+    if d == 0:
+        return 0
+    rest = rate[d:].mean()
+    excess = rate[:d].mean() - rest
+    if excess <= max(settled * abs(rest), 3.0 * rate[d:].std() / np.sqrt(d)):
+        return 0
+    # the window starts where the rate has come back within `settled` of the
+    # rest's mean: the rule's own cut drifts on a plateau with little noise
+    off = np.nonzero(np.abs(rate[:d] - rest) > settled * abs(rest))[0]
+    return int(np.searchsorted(t, edges[off[-1] + 1]))
 
 
 def _longest_plateau(rate: NDArray, tolerance: float) -> slice:

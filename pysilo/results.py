@@ -25,6 +25,15 @@ class FlowRate:
     first_half: float
     second_half: float
     fit_standard_error: float
+    overshoot: tuple[float, float] | None = None
+    """A start-up overshoot left out ahead of the window (from, to), if any."""
+
+    @property
+    def settled_span(self) -> float:
+        """How long the rate has been within the band: the window and the
+        overshoot left out ahead of it."""
+        start = self.overshoot[0] if self.overshoot else self.window[0]
+        return self.window[1] - start
 
     @property
     def halves_difference(self) -> float:
@@ -99,6 +108,8 @@ class Results:
         q = dict(data["flow_rate"])
         q.pop("halves_difference", None)
         q["window"] = tuple(q["window"])
+        if q.get("overshoot") is not None:
+            q["overshoot"] = tuple(q["overshoot"])
         cost = data.get("cost")
         return cls(
             config=config_module.from_mapping(data["config"]),

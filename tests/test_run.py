@@ -197,6 +197,56 @@ def test_a_fast_silo_whose_rate_dips_before_the_end_is_fitted_on_its_plateau():
     )
 
 
+def _mass_from_rate(t, rate, start=1.0e5):
+    return start - np.concatenate(([0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(t))))
+
+
+def test_a_start_up_overshoot_inside_the_band_is_left_out_of_the_fit(tmp_path):
+    # a cylinder's start-up (docs/beverloo.md): up to 177 by t = 15, 7% over
+    # the plateau of 165.5 that it reaches by t = 25, all inside the 10% band
+    t = np.linspace(0.0, 60.0, 3001)
+    rate = np.interp(t, [0, 5, 12, 15, 20, 25, 60], [0, 150, 172, 177, 169, 165.5, 165.5])
+    mass = _mass_from_rate(t, rate)
+    for end in (35.0, 40.0, 60.0):
+        upto = t <= end
+        q = post.flow_rate(t[upto], mass[upto], 1.0)
+        assert q.Q == pytest.approx(165.5, rel=0.003)
+        assert q.window[0] > 19.0
+    # kept whole, the band's window would put Q 0.9% high at t = 40
+    upto = t <= 40.0
+    kept = post.flow_rate(t[upto], mass[upto], 1.0, settled=1.0)
+    assert kept.window[0] < 6.0 and kept.Q > 1.008 * 165.5
+    # and the automatic stop, which such a head kept from agreeing, stops
+    # once the rate has been in the band, overshoot and all, for 20 time units
+    table = tmp_path / "postProcessing" / "grainVolume" / "0"
+    table.mkdir(parents=True)
+    watch = post.ConvergenceWatch(tmp_path, rho_granular=1.0, phi_rho_s=1.0, tolerance=0.01, check_every=0.0)
+    stops = []
+    for s in np.arange(30.0, 61.0, 5.0):
+        upto = t <= s
+        np.savetxt(table / "volFieldValue.dat", np.column_stack((t[upto], mass[upto])))
+        stops.append(watch(float(s)))
+    assert stops[:3] == [False, False, True]  # t = 30 to 40
+    assert watch.history[-1][1] == pytest.approx(165.5, rel=0.002)
+
+
+def test_noise_or_an_approach_from_below_leaves_the_window_whole():
+    rng = np.random.default_rng(7)
+    t = np.linspace(0.0, 40.0, 4001)
+    knots = np.arange(0.0, 40.5, 0.5)
+    starts = []
+    for _ in range(50):
+        rate = np.interp(t, knots, 100.0 * (1.0 + 0.02 * rng.standard_normal(len(knots))))
+        starts.append(post.flow_rate(t, _mass_from_rate(t, rate), 1.0).window[0])
+    # the noise's own minimum may cut a head now and then, without bias
+    assert np.median(starts) < 1.0 and np.mean(np.array(starts) > 5.0) <= 0.1
+    # a rise that reaches its plateau inside the band: the band's window
+    rate = np.interp(t, [0.0, 6.0, 20.0, 40.0], [0.0, 95.0, 100.0, 100.0])
+    q = post.flow_rate(t, _mass_from_rate(t, rate), 1.0)
+    assert q.window[0] < 6.0
+    assert q == post.flow_rate(t, _mass_from_rate(t, rate), 1.0, settled=1.0)
+
+
 def test_ranks_follow_the_mesh():
     # one rank per CELLS_PER_RANK cells (measured: 1.49 on 2 ranks at the
     # default mesh's 11315 cells), up to the cores; serial with a spin-up
