@@ -19,7 +19,7 @@
         (
             UEqn
          ==
-            fvc::reconstruct
+            reconstructFlux
             (
                 (
                     mixture.surfaceTensionForce()

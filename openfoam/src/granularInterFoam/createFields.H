@@ -149,3 +149,6 @@ surfaceScalarField alphaPhiUn
 
 #include "createMRF.H"
 #include "createFvOptions.H"
+
+// granular: fvc::reconstruct with its mesh-only part made once
+faceFluxReconstruct reconstructFlux(mesh);

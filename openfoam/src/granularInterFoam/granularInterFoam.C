@@ -40,6 +40,7 @@ Description
     Differences from interFoam v1912:
     - the viscosity is corrected once more after p exists (createFields.H),
       so that a pressure-dependent viscosity is right from the first step;
+    - fvc::reconstruct's mesh-only part is made once (faceFluxReconstruct.H);
     - the granular extensions plug in at the places marked "granular:":
       pseudo-dilatancy (pseudoDilatancy.H) through alphaSuSp.H, pEqn.H and
       the density, and the nonlocal fluidity, a viscosity model of the
@@ -61,6 +62,7 @@ Description
 #include "CorrectPhi.H"
 #include "fvcSmooth.H"
 #include "pseudoDilatancy.H"
+#include "faceFluxReconstruct.H"
 #include "muI.H"
 #include "profiling.H"
 

@@ -23,7 +23,7 @@
             (bodyForce - fvc::snGrad(p_rgh))*mesh.magSf()
         );
         phiHbyA += fvc::interpolate(rAUExcess())*forceOld;
-        HbyA += rAUExcess()*fvc::reconstruct(forceOld);
+        HbyA += rAUExcess()*reconstructFlux(forceOld);
     }
 
     phiHbyA += phig;
@@ -54,7 +54,7 @@
 
             p_rgh.relax();
 
-            U = HbyA + rAtU()*fvc::reconstruct((phig - p_rghEqn.flux())/rAUf);
+            U = HbyA + rAtU()*reconstructFlux((phig - p_rghEqn.flux())/rAUf);
             U.correctBoundaryConditions();
             fvOptions.correct(U);
         }
