@@ -79,7 +79,7 @@ def main() -> int:
         "--fit-after",
         type=float,
         default=0.0,
-        help="fit each case's Q over t >= this (a cylinder's rate overshoots by about 7%% before it settles)",
+        help="fit each case's Q over t >= this (by default pysilo's own window, which leaves a start-up overshoot out)",
     )
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--dir", default="runs/bench-beverloo")
