@@ -4,7 +4,8 @@ Q comes from a straight-line fit of the granular mass M(t) over a steady
 window found from the data: the discharge rate -dM/dt, smoothed over
 `smoothing` time units, must stay within `tolerance` of the median rate of
 the second half of the run from the window's start to its end, less a
-start-up overshoot at its head (found by the marginal standard error rule). The window
+start-up overshoot at its head in a run from rest (found by the marginal
+standard error rule). The window
 ends before the silo has lost `max_drained` of its fill (the end of the
 discharge is not steady). Q's uncertainty is the larger of the fit's
 standard error and half the difference between the two halves' rates.
@@ -131,8 +132,8 @@ def flow_rate(
     """Q = -(dM/dt)/(phi_max rho_s) over the automatically found steady window
     (which starts no earlier than `after`: the end of a spin-up): from the
     last time the smoothed rate left the band of `tolerance` around the
-    second half's median, less a start-up overshoot at its head
-    (`_overshoot`). Where that leaves too short a window (a fast silo
+    second half's median, less a start-up overshoot at its head in a run
+    from rest (`_overshoot`). Where that leaves too short a window (a fast silo
     whose rate dips before the end) and `longest_plateau` is set, the longest
     stretch whose smoothed rate spreads by at most `tolerance` of its mean."""
     if len(t) < 10:
@@ -165,7 +166,9 @@ def flow_rate(
     if longest_plateau and too_short(t[window]):
         window = _longest_plateau(smooth, tolerance)
     overshoot = None
-    if not too_short(t[window]):
+    # a start from rest's overshoot; after a spin-up the rate comes to the
+    # extension's from the base model's, and the band's window stands
+    if after <= 0.0 and not too_short(t[window]):
         head = _overshoot(t[window], mass[window], smoothing, settled)
         if head:
             start = window.start or 0

@@ -216,6 +216,8 @@ def test_a_start_up_overshoot_inside_the_band_is_left_out_of_the_fit(tmp_path):
     upto = t <= 40.0
     kept = post.flow_rate(t[upto], mass[upto], 1.0, settled=1.0)
     assert kept.window[0] < 6.0 and kept.Q > 1.008 * 165.5
+    # after a spin-up (here to t = 2) the band's window stands
+    assert post.flow_rate(t[upto], mass[upto], 1.0, after=2.0).window[0] < 6.0
     # and the automatic stop, which such a head kept from agreeing, stops
     # once the rate has been in the band, overshoot and all, for 20 time units
     table = tmp_path / "postProcessing" / "grainVolume" / "0"
