@@ -14,8 +14,8 @@ Description
     fvc::reconstruct(ssf) is inv(surfaceSum(SfHat*Sf)) & surfaceSum(SfHat*ssf);
     its first factor depends on the mesh alone, yet fvc::reconstruct makes it
     (a tensor per face, their sums and a tensor inverse per cell) at every
-    call: seven times a step in granularInterFoam, about a tenth of a step on
-    the planar default mesh. Here it is made once and again only when the
+    call: twice per pressure corrector in granularInterFoam, about a tenth of
+    a step on the planar default mesh. Here it is made once and again only when the
     mesh changes; the result is the same to the last bit.
 
 \*---------------------------------------------------------------------------*/
