@@ -170,7 +170,7 @@ def flow_rate(
     # extension's from the base model's, and the band's window stands
     if after <= 0.0 and not too_short(t[window]):
         head = _overshoot(t[window], mass[window], smoothing, settled)
-        if head:
+        if head and not too_short(t[window][head:]):
             start = window.start or 0
             overshoot = (float(t[start]), float(t[start + head]))
             window = slice(start + head, window.stop)
