@@ -25,7 +25,7 @@ import yaml
 
 from .geometry import WEDGE_ANGLE, GeometryError, Insert, Scene, Silo
 from .mesh import MeshSettings, mesh_values, resolve_half
-from .numerics import ETA_AIR, MODELS, NONLOCAL_MODELS, SILO_NUMERICS, Numerics, silo_numerics
+from .numerics import ETA_AIR, MODELS, NONLOCAL_MODELS, PRESSURE_SMOOTHERS, SILO_NUMERICS, Numerics, silo_numerics
 from .rheology import MuIParameters
 
 #: run.continuation where the file does not set it: measured on the narrow
@@ -169,6 +169,18 @@ class RunConfig:
             value = getattr(self.numerics, name)
             if not isinstance(value, (int, float)) or value <= 0:
                 raise ConfigError(f"numerics.{name} = {value!r} must be a positive number")
+        for name in ("n_correctors", "n_outer_correctors", "n_alpha_correctors"):
+            value = getattr(self.numerics, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise ConfigError(f"numerics.{name} = {value!r} must be a whole number >= 1")
+        if self.numerics.pressure_smoother not in PRESSURE_SMOOTHERS:
+            raise ConfigError(
+                f"numerics.pressure_smoother = {self.numerics.pressure_smoother!r} is not a GAMG smoother "
+                f"for the pressure; allowed: {', '.join(PRESSURE_SMOOTHERS)}"
+            )
+        tolerance = self.numerics.pressure_tolerance
+        if not isinstance(tolerance, (int, float)) or isinstance(tolerance, bool) or not 0 < tolerance < 1e-3:
+            raise ConfigError(f"numerics.pressure_tolerance = {tolerance!r} must be a number in (0, 1e-3)")
         bound = self.numerics.max_viscous_number
         if bound is not None and (not isinstance(bound, (int, float)) or isinstance(bound, bool) or bound <= 0):
             raise ConfigError(

@@ -14,6 +14,10 @@ from .rheology import MuIParameters
 ETA_AIR = 1e-3
 
 
+#: The GAMG smoothers offered for the pressure (fvSolution p_rgh)
+PRESSURE_SMOOTHERS = ("DIC", "GaussSeidel", "symGaussSeidel", "DICGaussSeidel")
+
+
 @dataclass(frozen=True)
 class Numerics:
     """PIMPLE and time-step settings of a run."""
@@ -47,6 +51,15 @@ class Numerics:
     #: independent of dt; the models with the dilatancy, whose face flux
     #: carries the dilatation, take it (docs/dilatancy.md)
     ddt_phi_coeff: float | None = None
+    #: MULES corrections of the phase fraction after its implicit predictor
+    #: (fvSolution nAlphaCorr)
+    n_alpha_correctors: int = 2
+    #: The smoother of the pressure's GAMG solver (fvSolution p_rgh)
+    pressure_smoother: str = "DIC"
+    #: The pressure solves' absolute tolerance; the last of a step (p_rghFinal)
+    #: is solved to it, the correctors before it to 1% of their initial
+    #: residual at most
+    pressure_tolerance: float = 1e-8
 
     def values(self) -> dict[str, object]:
         return {
@@ -62,6 +75,9 @@ class Numerics:
             "consistent_max_ratio": self.consistent_max_ratio,
             "max_viscous_number": self.max_viscous_number,
             "ddt_phi_coeff": self.ddt_phi_coeff,
+            "n_alpha_correctors": self.n_alpha_correctors,
+            "pressure_smoother": self.pressure_smoother,
+            "pressure_tolerance": self.pressure_tolerance,
         }
 
 
