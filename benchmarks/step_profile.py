@@ -7,6 +7,7 @@ solves, the function objects, the writes).
 
     .venv/bin/python benchmarks/step_profile.py --models base nonlocal dilatancy --span 4
     .venv/bin/python benchmarks/step_profile.py --models base --geometries planar axisymmetric --shape none
+    .venv/bin/python benchmarks/step_profile.py --models base --set numerics.n_correctors=3 --root runs/step-profile-nc3
 
 Each model runs the default configuration (the diamond, the default mesh and
 domain); an extension starts after a base spin-up of --spin-up and only its
@@ -60,7 +61,9 @@ def total(triggers: list[dict[str, object]], pattern: str) -> tuple[float, int]:
     return sum(float(t["totalTime"]) for t in chosen), int(sum(float(t["calls"]) for t in chosen))
 
 
-def profile(model: str, span: float, spin_up: float, root: Path, geometry: str, shape: str | None) -> dict[str, object]:
+def profile(
+    model: str, span: float, spin_up: float, root: Path, geometry: str, shape: str | None, settings: list[str]
+) -> dict[str, object]:
     folder = root / (model if geometry == "planar" else f"{model}-{geometry}")
     extension = model != "base"
     data: dict[str, dict[str, object]] = {
@@ -71,6 +74,8 @@ def profile(model: str, span: float, spin_up: float, root: Path, geometry: str, 
         data["insert"] = {"shape": shape}
     if extension:
         data["run"]["spin_up"] = spin_up
+    for item in settings:
+        config.apply_setting(data, item)
     cfg = config.from_mapping(data)
     case.write_case(cfg, folder, force=True)
     for control in (folder / "system" / "controlDict", folder / case.EXTENSION_DIR / "system" / "controlDict"):
@@ -112,9 +117,12 @@ def main() -> int:
     parser.add_argument("--geometries", nargs="+", default=["planar"], choices=["planar", "axisymmetric"])
     parser.add_argument("--shape", default=None, help="the insert (default: the default case's)")
     parser.add_argument("--root", type=Path, default=Path("runs/step-profile"))
+    parser.add_argument(
+        "--set", action="append", default=[], metavar="SECTION.NAME=VALUE", help="a configuration key for every model"
+    )
     args = parser.parse_args()
     rows = [
-        profile(model, args.span, args.spin_up, args.root, geometry, args.shape)
+        profile(model, args.span, args.spin_up, args.root, geometry, args.shape, args.set)
         for geometry in args.geometries
         for model in args.models
     ]

@@ -66,20 +66,8 @@ def _config(args: argparse.Namespace) -> config_module.RunConfig:
     if args.model is not None:
         data.setdefault("run", {})["model"] = args.model
     for item in args.set or []:
-        key, value = _parse_setting(item)
-        section, _, name = key.partition(".")
-        data.setdefault(section, {})[name] = value
+        config_module.apply_setting(data, item)
     return config_module.from_mapping(data)
-
-
-def _parse_setting(item: str) -> tuple[str, object]:
-    """`section.name=value`, the value read as YAML (numbers, lists, null)."""
-    import yaml
-
-    key, sep, text = item.partition("=")
-    if not sep or key.count(".") != 1:
-        raise ConfigError(f"--set {item!r}: expected section.name=value, e.g. insert.width=12")
-    return key.strip(), yaml.safe_load(text)
 
 
 def _mesh(args: argparse.Namespace) -> int:

@@ -225,6 +225,16 @@ class RunConfig:
         }
 
 
+def apply_setting(data: dict[str, Any], item: str) -> None:
+    """Set `section.name=value` (the command line's --set) in a configuration
+    mapping, the value read as YAML (numbers, lists, null)."""
+    key, sep, text = item.partition("=")
+    if not sep or key.count(".") != 1:
+        raise ConfigError(f"--set {item!r}: expected section.name=value, e.g. insert.width=12")
+    section, _, name = key.strip().partition(".")
+    data.setdefault(section, {})[name] = yaml.safe_load(text)
+
+
 def from_mapping(data: Mapping[str, Any]) -> RunConfig:
     """Build and validate a RunConfig; unknown keys are errors, not ignored."""
     sections = {"silo", "insert", "inserts", "mesh", "rheology", "numerics", "run"}

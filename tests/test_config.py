@@ -113,6 +113,27 @@ def test_each_model_brings_its_own_numerics():
         config.from_mapping({"numerics": {"ddt_phi_coeff": 1.5}})
 
 
+def test_the_linear_solvers_settings_reach_fvsolution_and_bad_ones_are_named(tmp_path):
+    from pysilo import case
+    from pysilo.templating import render_case
+
+    chosen = {"pressure_smoother": "DIC", "pressure_tolerance": 1e-8, "n_alpha_correctors": 2}
+    render_case(["common", "silo"], tmp_path, case.case_values(config.from_mapping({"numerics": chosen})))
+    solution = case.FoamFile(tmp_path / "system" / "fvSolution")
+    assert solution[("solvers", "p_rgh", "smoother")] == "DIC"
+    assert solution[("solvers", "p_rgh", "tolerance")] == pytest.approx(1e-8)
+    assert solution[("solvers", "p_rgh", "relTol")] == pytest.approx(0.01)
+    assert solution[("solvers", '"alpha.granular.*"', "nAlphaCorr")] == 2
+    for key, value, allowed in (
+        ("pressure_smoother", "ILU", "allowed: DIC, GaussSeidel"),
+        ("pressure_tolerance", 0.01, r"in \(0, 1e-3\)"),
+        ("n_alpha_correctors", 0, "whole number >= 1"),
+        ("n_correctors", 1.5, "whole number >= 1"),
+    ):
+        with pytest.raises(ConfigError, match=f"numerics.{key} = {value!r} .*{allowed}"):
+            config.from_mapping({"numerics": {key: value}})
+
+
 def test_a_model_set_on_the_command_line_brings_its_numerics(tmp_path):
     from pysilo.cli import _config, build_parser
 
