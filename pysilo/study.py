@@ -306,7 +306,18 @@ def _dt_error(config: config_module.RunConfig) -> float | None:
     coupling and the default rheology, each model's own (the time-step
     study's `granular` variant for base, the model's name for the others)
     on its mesh, at its maximum dt and Courant limit, in the reference silo."""
-    coupling = ("momentum_predictor", "consistent", "consistent_max_ratio", "max_viscous_number", "ddt_phi_coeff")
+    coupling = (
+        "momentum_predictor",
+        "n_outer_correctors",
+        "n_correctors",
+        "consistent",
+        "consistent_max_ratio",
+        "max_viscous_number",
+        "ddt_phi_coeff",
+        "n_alpha_correctors",
+        "pressure_smoother",
+        "pressure_tolerance",
+    )
     defaults = silo_numerics(config.model)
     if any(getattr(config.numerics, key) != getattr(defaults, key) for key in coupling):
         return None

@@ -323,7 +323,13 @@ def test_only_the_default_coupling_gets_the_measured_time_step_error():
     assert measured is not None and abs(measured) < 0.01  # docs/timestep-study.csv: -0.03%
     default = config.from_mapping({"mesh": {"cells_across": 128, "orifice_refinement": 0}})
     assert study._dt_error(default) == pytest.approx(measured)
-    for change in ({"consistent": False}, {"momentum_predictor": True}, {"max_viscous_number": 40.0}):
+    for change in (
+        {"consistent": False},
+        {"momentum_predictor": True},
+        {"max_viscous_number": 40.0},
+        {"n_correctors": 4},
+        {"pressure_tolerance": 1e-9},
+    ):
         other = dataclasses.replace(default, numerics=dataclasses.replace(default.numerics, **change))
         assert study._dt_error(other) is None, change
     refined = dataclasses.replace(default, mesh=dataclasses.replace(default.mesh, orifice_refinement=3))
