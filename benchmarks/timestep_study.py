@@ -6,15 +6,20 @@ Variants (--variants):
   interFoam                    stock interFoam, momentum predictor off
   interFoam-predictor          stock interFoam, momentum predictor on
   granular                     granularInterFoam at pysilo's defaults (predictor off,
-                               SIMPLEC with consistentMaxRatio 1e4)
+                               SIMPLEC with consistentMaxRatio 1e4, 2 pressure correctors)
+  granular-ncorr3              the defaults with 3 pressure correctors
+  granular-tight               the defaults with the tight linear solvers (TIGHT: 3 pressure
+                               correctors, 2 MULES corrections, DIC-smoothed pressure to 1e-8);
+                               the variants below run with them, and are judged against it
   granular-piso                predictor off, PISO (interFoam's coupling)
-  granular-ncorr2              the defaults with 2 pressure correctors instead of 3
+  granular-tight-ncorr2        the tight linear solvers with 2 pressure correctors
   granular-bounded             PISO, the step bounded by maxViscousNo 40
   granular-simplec10           SIMPLEC with pimpleFoam's mobility cap of 10
   granular-predictor           predictor on, PISO, the whole mu(I) stress implicit
   granular-predictor-bounded   the same, the step bounded by maxViscousNo 40
   dilatancy, nonlocal, both    granularInterFoam's defaults with that model, after
-                               a base-model spin-up to t = 15 (the extension study's)
+                               a base-model spin-up to t = 15 (the extension study's);
+                               with -tight, with the tight linear solvers
 
 Each (variant, resolution, max dt) is one run of the reference silo (or the
 narrow one). Per variant and resolution the table gives Q, its fit
@@ -57,41 +62,69 @@ SILOS = {
     "reference": {},
 }
 
+#: The linear solvers' settings the rows marked "tight" ran with: three
+#: pressure correctors, two MULES corrections, the pressure DIC-smoothed to
+#: 1e-8 (the defaults are two, one and Gauss-Seidel to 1e-7, docs/cost.md)
+TIGHT = {"n_correctors": 3, "n_alpha_correctors": 2, "pressure_smoother": "DIC", "pressure_tolerance": 1e-8}
+
 #: variant -> (solver, numerics overrides)
 VARIANTS = {
-    "interFoam": ("interFoam", {"momentum_predictor": False}),
-    "interFoam-predictor": ("interFoam", {"momentum_predictor": True}),
     "granular": ("granularInterFoam", {}),
-    "granular-piso": ("granularInterFoam", {"consistent": False}),
-    "granular-ncorr2": ("granularInterFoam", {"n_correctors": 2}),
-    "granular-bounded": ("granularInterFoam", {"consistent": False, "max_viscous_number": 40.0}),
-    "granular-simplec10": ("granularInterFoam", {"consistent": True, "consistent_max_ratio": 10.0}),
-    "granular-predictor": ("granularInterFoam", {"momentum_predictor": True, "consistent": False}),
+    "granular-ncorr3": ("granularInterFoam", {"n_correctors": 3}),
+    "granular-tight": ("granularInterFoam", TIGHT),
+    "interFoam": ("interFoam", {**TIGHT, "momentum_predictor": False}),
+    "interFoam-predictor": ("interFoam", {**TIGHT, "momentum_predictor": True}),
+    "granular-piso": ("granularInterFoam", {**TIGHT, "consistent": False}),
+    "granular-tight-ncorr2": ("granularInterFoam", {**TIGHT, "n_correctors": 2}),
+    "granular-bounded": ("granularInterFoam", {**TIGHT, "consistent": False, "max_viscous_number": 40.0}),
+    "granular-simplec10": ("granularInterFoam", {**TIGHT, "consistent": True, "consistent_max_ratio": 10.0}),
+    "granular-predictor": ("granularInterFoam", {**TIGHT, "momentum_predictor": True, "consistent": False}),
     "granular-predictor-bounded": (
         "granularInterFoam",
-        {"momentum_predictor": True, "consistent": False, "max_viscous_number": 40.0},
+        {**TIGHT, "momentum_predictor": True, "consistent": False, "max_viscous_number": 40.0},
     ),
 }
 
-#: variants that run another model than base, at the default numerics; each
-#: is its own time-step reference (the study rows' Q_dt_error of that model)
-MODEL_VARIANTS = {"dilatancy": "dilatancy", "nonlocal": "nonlocal", "both": "both"}
-VARIANTS.update({name: ("granularInterFoam", {}) for name in MODEL_VARIANTS})
+#: variants that run another model than base, at its default numerics (or
+#: those with the tight linear solvers); each is its own time-step reference
+#: (the study rows' Q_dt_error of that model)
+MODEL_VARIANTS = {
+    "dilatancy": "dilatancy",
+    "nonlocal": "nonlocal",
+    "both": "both",
+    "dilatancy-tight": "dilatancy",
+    "nonlocal-tight": "nonlocal",
+    "both-tight": "both",
+}
+VARIANTS.update({name: ("granularInterFoam", TIGHT if name.endswith("-tight") else {}) for name in MODEL_VARIANTS})
 
+_TIGHT_TEXT = "3 pressure correctors, 2 MULES corrections, the pressure DIC-smoothed to 1e-8"
 DESCRIPTIONS = {
-    "interFoam": "stock interFoam with the muI library, momentum predictor off (PISO)",
-    "interFoam-predictor": "stock interFoam, momentum predictor on",
-    "granular": "granularInterFoam at pysilo's defaults: predictor off, SIMPLEC with consistentMaxRatio 1e4",
-    "granular-piso": "granularInterFoam with PISO (interFoam's coupling), predictor off",
-    "granular-ncorr2": "the defaults with 2 pressure correctors instead of 3",
-    "granular-bounded": "PISO, the step bounded by maxViscousNo 40",
-    "granular-simplec10": "SIMPLEC with pimpleFoam's mobility cap of 10",
-    "granular-predictor": "predictor on, PISO, the whole mu(I) stress implicit",
-    "granular-predictor-bounded": "predictor on, PISO, the step bounded by maxViscousNo 40",
+    "granular": "granularInterFoam at pysilo's defaults: predictor off, SIMPLEC with consistentMaxRatio 1e4, "
+    "2 pressure correctors, 1 MULES correction, the pressure Gauss-Seidel-smoothed to 1e-7",
+    "granular-ncorr3": "the defaults with 3 pressure correctors",
+    "granular-tight": f"the defaults with the tight linear solvers: {_TIGHT_TEXT}",
+    "interFoam": "stock interFoam with the muI library, momentum predictor off (PISO), the tight linear solvers",
+    "interFoam-predictor": "stock interFoam, momentum predictor on, the tight linear solvers",
+    "granular-piso": "granularInterFoam with PISO (interFoam's coupling), predictor off, the tight linear solvers",
+    "granular-tight-ncorr2": "the tight linear solvers with 2 pressure correctors",
+    "granular-bounded": "PISO, the step bounded by maxViscousNo 40, the tight linear solvers",
+    "granular-simplec10": "SIMPLEC with pimpleFoam's mobility cap of 10, the tight linear solvers",
+    "granular-predictor": "predictor on, PISO, the whole mu(I) stress implicit, the tight linear solvers",
+    "granular-predictor-bounded": "predictor on, PISO, the step bounded by maxViscousNo 40, the tight linear solvers",
     **{
         name: f"granularInterFoam's defaults, model {model}, after a base spin-up to t = {SPIN_UP:g}"
+        + (f", with the tight linear solvers ({_TIGHT_TEXT})" if name.endswith("-tight") else "")
         for name, model in MODEL_VARIANTS.items()
     },
+}
+
+#: the variant whose dt -> 0 value a coupling variant's error is measured
+#: against: the tight rows against the tight defaults
+REFERENCES = {
+    name: "granular-tight" if TIGHT.items() <= overrides.items() else "granular"
+    for name, (_, overrides) in VARIANTS.items()
+    if name not in MODEL_VARIANTS
 }
 
 REFERENCE_VARIANT = "granular"
@@ -219,19 +252,23 @@ def summarise(table: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
         largest: dict[str, float | None] = {}
         level = (table.cells_across == cells) & (table.orifice_refinement == levels)
         name = f"{cells} across" + (f" + {levels} orifice levels" if levels else "")
-        for reference in (REFERENCE_VARIANT, *MODEL_VARIANTS):
+        present = set(at_level.variant)
+        for reference in (REFERENCE_VARIANT, "granular-tight", *MODEL_VARIANTS):
             # a model variant is measured against its own small-step limit;
-            # every coupling variant against the default's
-            judged = [reference] if reference in MODEL_VARIANTS else sorted(set(at_level.variant) - set(MODEL_VARIANTS))
-            if reference in MODEL_VARIANTS and reference not in set(at_level.variant):
+            # a coupling variant against its family's default
+            if reference in MODEL_VARIANTS:
+                judged = [reference]
+            else:
+                judged = sorted(v for v in present if REFERENCES.get(v) == reference)
+            if not judged or (reference in MODEL_VARIANTS and reference not in present):
                 continue
             judged_lines, judged_largest = _judge(table, level, name, reference, judged)
             lines += judged_lines
-            if reference == REFERENCE_VARIANT:
-                largest = judged_largest
-        if largest.get("granular") and largest.get("interFoam"):
+            largest.update(judged_largest)
+        if largest.get("granular-tight") and largest.get("interFoam"):
             lines.append(
-                f"  ratio granular / interFoam of those steps: {largest['granular'] / largest['interFoam']:.2f}"
+                "  ratio granular-tight / interFoam of those steps: "
+                f"{largest['granular-tight'] / largest['interFoam']:.2f}"
             )
     return table, lines
 
@@ -257,8 +294,9 @@ def markdown(table: pd.DataFrame, lines: list[str], args: argparse.Namespace) ->
         "# Time-step study (generated by benchmarks/timestep_study.py)",
         "",
         f"Silo: {args.silo}, insert {args.shape}, {'half domain, ' if args.half else ''}t = 0 to {args.end_time:g}.",
-        f"Error: against the reference Q of `{REFERENCE_VARIANT}` at the same resolution; a model variant's "
-        "(dilatancy, nonlocal, both) against its own (below the table).",
+        f"Error: against the reference Q of `{REFERENCE_VARIANT}` at the same resolution (a variant with the "
+        "tight linear solvers against `granular-tight`'s); a model variant's (dilatancy, nonlocal, both) "
+        "against its own (below the table).",
         "Wall times are as measured, with up to five runs sharing the machine's 2 cores: they do not "
         "compare between rows.",
         "",

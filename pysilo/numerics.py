@@ -84,8 +84,22 @@ class Numerics:
 #: The default numerics of silo runs, from benchmarks/timestep_study.py
 #: (docs/coupling.md): the momentum predictor off (its implicit mu(I) stress
 #: jams the discharge at this step) and SIMPLEC, whose Q at max dt 0.02
-#: equals PISO's at 0.00125 in the reference silo.
-SILO_NUMERICS = Numerics(momentum_predictor=False, max_co=0.5, max_alpha_co=0.5, max_delta_t=0.02, consistent=True)
+#: equals PISO's at 0.00125 in the reference silo. The linear solvers are
+#: set for cost (docs/cost.md): two pressure correctors, one MULES
+#: correction, a Gauss-Seidel-smoothed pressure to 1e-7; against three
+#: correctors, two MULES corrections and a DIC-smoothed pressure to 1e-8,
+#: they move the default case's Q by -0.18% for 0.64 of the wall time.
+SILO_NUMERICS = Numerics(
+    momentum_predictor=False,
+    max_co=0.5,
+    max_alpha_co=0.5,
+    max_delta_t=0.02,
+    consistent=True,
+    n_correctors=2,
+    n_alpha_correctors=1,
+    pressure_smoother="GaussSeidel",
+    pressure_tolerance=1e-7,
+)
 
 #: The default step of the models with the nonlocal fluidity: a Courant
 #: number of 0.04, and dt at most 0.01. Their Q moves with the step far more
@@ -95,6 +109,9 @@ SILO_NUMERICS = Numerics(momentum_predictor=False, max_co=0.5, max_alpha_co=0.5,
 #: 128 uniform, 0.8% at 0.01 (about 0.03) and 16% at 0.02 (docs/nonlocal.md)
 NONLOCAL_MAX_CO = 0.04
 NONLOCAL_MAX_DELTA_T = 0.01
+#: The nonlocal models keep three pressure correctors: with two their Q
+#: moves by -0.4% (the default diamond), as much as their step's error
+NONLOCAL_N_CORRECTORS = 3
 
 #: The dilatant models' ddtCorr coupling coefficient (Numerics.ddt_phi_coeff)
 #: and their largest step. With the coefficient 1, on the default mesh
@@ -142,11 +159,13 @@ NONLOCAL_MODELS = ("nonlocal", "both")
 
 def silo_numerics(model: str = "base") -> Numerics:
     """The default numerics of a silo run with `model`: SILO_NUMERICS, with
-    the nonlocal models' smaller step, and the dilatant models' flux
+    the nonlocal models' smaller step and three pressure correctors, and the dilatant models' flux
     correction coefficient of 1 and step of at most 0.005."""
     numerics = SILO_NUMERICS
     if model in NONLOCAL_MODELS:
-        numerics = replace(numerics, max_co=NONLOCAL_MAX_CO, max_delta_t=NONLOCAL_MAX_DELTA_T)
+        numerics = replace(
+            numerics, max_co=NONLOCAL_MAX_CO, max_delta_t=NONLOCAL_MAX_DELTA_T, n_correctors=NONLOCAL_N_CORRECTORS
+        )
     if model in DILATANT_MODELS:
         numerics = replace(
             numerics,
