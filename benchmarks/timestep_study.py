@@ -64,7 +64,7 @@ SILOS = {
 
 #: The linear solvers' settings the rows marked "tight" ran with: three
 #: pressure correctors, two MULES corrections, the pressure DIC-smoothed to
-#: 1e-8 (the defaults are two, one and Gauss-Seidel to 1e-7, docs/cost.md)
+#: 1e-8 (the defaults are two, one and Gauss-Seidel, docs/cost.md)
 TIGHT = {"n_correctors": 3, "n_alpha_correctors": 2, "pressure_smoother": "DIC", "pressure_tolerance": 1e-8}
 
 #: variant -> (solver, numerics overrides)
@@ -101,7 +101,7 @@ VARIANTS.update({name: ("granularInterFoam", TIGHT if name.endswith("-tight") el
 _TIGHT_TEXT = "3 pressure correctors, 2 MULES corrections, the pressure DIC-smoothed to 1e-8"
 DESCRIPTIONS = {
     "granular": "granularInterFoam at pysilo's defaults: predictor off, SIMPLEC with consistentMaxRatio 1e4, "
-    "2 pressure correctors, 1 MULES correction, the pressure Gauss-Seidel-smoothed to 1e-7",
+    "2 pressure correctors, 1 MULES correction, the pressure Gauss-Seidel-smoothed to 1e-8",
     "granular-ncorr3": "the defaults with 3 pressure correctors",
     "granular-tight": f"the defaults with the tight linear solvers: {_TIGHT_TEXT}",
     "interFoam": "stock interFoam with the muI library, momentum predictor off (PISO), the tight linear solvers",

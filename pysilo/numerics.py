@@ -86,9 +86,10 @@ class Numerics:
 #: jams the discharge at this step) and SIMPLEC, whose Q at max dt 0.02
 #: equals PISO's at 0.00125 in the reference silo. The linear solvers are
 #: set for cost (docs/cost.md): two pressure correctors, one MULES
-#: correction, a Gauss-Seidel-smoothed pressure to 1e-7; against three
-#: correctors, two MULES corrections and a DIC-smoothed pressure to 1e-8,
-#: they move the default case's Q by -0.18% for 0.64 of the wall time.
+#: correction, a Gauss-Seidel-smoothed pressure; against three correctors,
+#: two MULES corrections and DIC, they move the default case's Q by -0.18%.
+#: The pressure stays at 1e-8: at 1e-7 the face flux's divergence lets
+#: alpha overshoot 1 by 1e-4, against 2e-5.
 SILO_NUMERICS = Numerics(
     momentum_predictor=False,
     max_co=0.5,
@@ -98,7 +99,6 @@ SILO_NUMERICS = Numerics(
     n_correctors=2,
     n_alpha_correctors=1,
     pressure_smoother="GaussSeidel",
-    pressure_tolerance=1e-7,
 )
 
 #: The default step of the models with the nonlocal fluidity: a Courant
