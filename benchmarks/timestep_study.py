@@ -120,10 +120,10 @@ DESCRIPTIONS = {
 }
 
 #: the variant whose dt -> 0 value a coupling variant's error is measured
-#: against: the tight rows against the tight defaults
+#: against: the variants with the tight linear solvers against the tight defaults
 REFERENCES = {
-    name: "granular-tight" if TIGHT.items() <= overrides.items() else "granular"
-    for name, (_, overrides) in VARIANTS.items()
+    name: "granular" if name in ("granular", "granular-ncorr3") else "granular-tight"
+    for name in VARIANTS
     if name not in MODEL_VARIANTS
 }
 

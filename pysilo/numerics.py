@@ -116,9 +116,8 @@ NONLOCAL_N_CORRECTORS = 3
 #: The dilatant models' ddtCorr coupling coefficient (Numerics.ddt_phi_coeff)
 #: and their largest step. With the coefficient 1, on the default mesh
 #: (reference silo, after a spin-up), Q converges at first order as the step
-#: halves (16.25, 16.02, 15.90, 15.84 at max dt 0.02 to 0.0025) and is
-#: within 1% of its dt -> 0 value from max dt 0.005 (+0.75%;
-#: docs/dilatancy.md)
+#: halves (14.244, 14.178, 14.138 at max dt 0.01 to 0.0025) and is within
+#: 1% of its dt -> 0 value from max dt 0.005 (+0.6%; docs/dilatancy.md)
 DILATANT_DDT_PHI_COEFF = 1.0
 DILATANT_MAX_DELTA_T = 0.005
 

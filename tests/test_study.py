@@ -320,7 +320,7 @@ def test_only_the_default_coupling_gets_the_measured_time_step_error():
     from pysilo.numerics import SILO_NUMERICS
 
     measured = known_dt_error(128, SILO_NUMERICS.max_delta_t)
-    assert measured is not None and abs(measured) < 0.01  # docs/timestep-study.csv: -0.03%
+    assert measured is not None and abs(measured) < 0.01  # docs/timestep-study.csv: +0.01%
     default = config.from_mapping({"mesh": {"cells_across": 128, "orifice_refinement": 0}})
     assert study._dt_error(default) == pytest.approx(measured)
     for change in (
@@ -348,7 +348,11 @@ def test_only_the_default_coupling_gets_the_measured_time_step_error():
     assert study._dt_error(dilatant) is None
     assert study._dt_error(config.from_mapping({"run": {"model": "dilatancy", "spin_up": 15.0}})) is not None
     # a model on a mesh the time-step study has not run it on has no error, not base's
-    assert study._dt_error(config.from_mapping({"run": {"model": "nonlocal", "spin_up": 15.0}})) is None
+    unmeasured = {"run": {"model": "nonlocal", "spin_up": 15.0}, "mesh": {"orifice_refinement": 1}}
+    assert study._dt_error(config.from_mapping(unmeasured)) is None
+    # on the default mesh the nonlocal model's own error, at its own step
+    nonlocal_error = study._dt_error(config.from_mapping({"run": {"model": "nonlocal", "spin_up": 15.0}}))
+    assert nonlocal_error is not None and abs(nonlocal_error) < 0.01
 
 
 def test_signed_mesh_error_and_reference_are_looked_up(tmp_path):
