@@ -87,7 +87,7 @@ class Numerics:
 #: equals PISO's at 0.00125 in the reference silo. The linear solvers are
 #: set for cost (docs/cost.md): two pressure correctors, one MULES
 #: correction, a Gauss-Seidel-smoothed pressure; against three correctors,
-#: two MULES corrections and DIC, they move the default case's Q by -0.18%.
+#: two MULES corrections and DIC, they move the default case's Q by -0.17%.
 #: The pressure stays at 1e-8: at 1e-7 the face flux's divergence lets
 #: alpha overshoot 1 by 1e-4, against 2e-5.
 SILO_NUMERICS = Numerics(
