@@ -306,20 +306,14 @@ def _dt_error(config: config_module.RunConfig) -> float | None:
     coupling and the default rheology, each model's own (the time-step
     study's `granular` variant for base, the model's name for the others)
     on its mesh, at its maximum dt and Courant limit, in the reference silo."""
-    coupling = (
-        "momentum_predictor",
-        "n_outer_correctors",
-        "n_correctors",
-        "consistent",
-        "consistent_max_ratio",
-        "max_viscous_number",
-        "ddt_phi_coeff",
-        "n_alpha_correctors",
-        "pressure_smoother",
-        "pressure_tolerance",
-    )
+    # every setting but the step's limits, which the lookup matches itself
+    step = {"max_co", "max_alpha_co", "max_delta_t", "delta_t", "adjust_time_step"}
     defaults = silo_numerics(config.model)
-    if any(getattr(config.numerics, key) != getattr(defaults, key) for key in coupling):
+    if any(
+        getattr(config.numerics, f.name) != getattr(defaults, f.name)
+        for f in dataclasses.fields(defaults)
+        if f.name not in step
+    ):
         return None
     if _used_parameters(config.rheology, config.model) != _used_parameters(MuIParameters(), config.model):
         return None  # measured for the default material and regularisation
