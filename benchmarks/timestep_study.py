@@ -253,7 +253,7 @@ def summarise(table: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
         level = (table.cells_across == cells) & (table.orifice_refinement == levels)
         name = f"{cells} across" + (f" + {levels} orifice levels" if levels else "")
         present = set(at_level.variant)
-        for reference in (REFERENCE_VARIANT, "granular-tight", *MODEL_VARIANTS):
+        for reference in (*dict.fromkeys(REFERENCES.values()), *MODEL_VARIANTS):
             # a model variant is measured against its own small-step limit;
             # a coupling variant against its family's default
             if reference in MODEL_VARIANTS:
