@@ -181,6 +181,9 @@ class RunConfig:
         tolerance = self.numerics.pressure_tolerance
         if not isinstance(tolerance, (int, float)) or isinstance(tolerance, bool) or not 0 < tolerance < 1e-3:
             raise ConfigError(f"numerics.pressure_tolerance = {tolerance!r} must be a number in (0, 1e-3)")
+        rel_tol = self.numerics.pressure_rel_tol
+        if not isinstance(rel_tol, (int, float)) or isinstance(rel_tol, bool) or not 0 <= rel_tol < 1:
+            raise ConfigError(f"numerics.pressure_rel_tol = {rel_tol!r} must be a number in [0, 1)")
         bound = self.numerics.max_viscous_number
         if bound is not None and (not isinstance(bound, (int, float)) or isinstance(bound, bool) or bound <= 0):
             raise ConfigError(

@@ -60,6 +60,9 @@ class Numerics:
     #: is solved to it, the correctors before it to 1% of their initial
     #: residual at most
     pressure_tolerance: float = 1e-8
+    #: The relative tolerance of the pressure correctors before the last of a
+    #: step (fvSolution p_rgh relTol); the last one goes to pressure_tolerance
+    pressure_rel_tol: float = 0.01
 
     def values(self) -> dict[str, object]:
         return {
@@ -78,6 +81,7 @@ class Numerics:
             "n_alpha_correctors": self.n_alpha_correctors,
             "pressure_smoother": self.pressure_smoother,
             "pressure_tolerance": self.pressure_tolerance,
+            "pressure_rel_tol": self.pressure_rel_tol,
         }
 
 
