@@ -9,7 +9,8 @@ Variants (--variants):
                                SIMPLEC with consistentMaxRatio 1e4, 2 pressure correctors)
   granular-ncorr3              the defaults with 3 pressure correctors
   granular-tight               the defaults with the tight linear solvers (TIGHT: 3 pressure
-                               correctors, 2 MULES corrections, DIC-smoothed pressure to 1e-8);
+                               correctors, 2 MULES corrections, DIC-smoothed pressure, its first
+                               correctors to 1% and the last to 1e-8);
                                the variants below run with them, and are judged against it
   granular-piso                predictor off, PISO (interFoam's coupling)
   granular-tight-ncorr2        the tight linear solvers with 2 pressure correctors
@@ -65,7 +66,13 @@ SILOS = {
 #: The linear solvers' settings the rows marked "tight" ran with: three
 #: pressure correctors, two MULES corrections, the pressure DIC-smoothed to
 #: 1e-8 (the defaults are two, one and Gauss-Seidel, docs/cost.md)
-TIGHT = {"n_correctors": 3, "n_alpha_correctors": 2, "pressure_smoother": "DIC", "pressure_tolerance": 1e-8}
+TIGHT = {
+    "n_correctors": 3,
+    "n_alpha_correctors": 2,
+    "pressure_smoother": "DIC",
+    "pressure_tolerance": 1e-8,
+    "pressure_rel_tol": 0.01,
+}
 
 #: variant -> (solver, numerics overrides)
 VARIANTS = {

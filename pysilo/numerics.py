@@ -90,8 +90,9 @@ class Numerics:
 #: jams the discharge at this step) and SIMPLEC, whose Q at max dt 0.02
 #: equals PISO's at 0.00125 in the reference silo. The linear solvers are
 #: set for cost (docs/cost.md): two pressure correctors, one MULES
-#: correction, a Gauss-Seidel-smoothed pressure; against three correctors,
-#: two MULES corrections and DIC, they move the default case's Q by -0.17%.
+#: correction, a Gauss-Seidel-smoothed pressure whose first corrector stops
+#: at a fifth of its initial residual; against three correctors, two MULES
+#: corrections, DIC and 1%, they move the default case's Q by -0.17%.
 #: The pressure stays at 1e-8: at 1e-7 the face flux's divergence lets
 #: alpha overshoot 1 by 1e-4, against 2e-5.
 SILO_NUMERICS = Numerics(
@@ -103,6 +104,7 @@ SILO_NUMERICS = Numerics(
     n_correctors=2,
     n_alpha_correctors=1,
     pressure_smoother="GaussSeidel",
+    pressure_rel_tol=0.2,
 )
 
 #: The default step of the models with the nonlocal fluidity: a Courant

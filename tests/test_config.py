@@ -117,12 +117,12 @@ def test_the_linear_solvers_settings_reach_fvsolution_and_bad_ones_are_named(tmp
     from pysilo import case
     from pysilo.templating import render_case
 
-    chosen = {"pressure_smoother": "DIC", "pressure_tolerance": 1e-8, "pressure_rel_tol": 0.2, "n_alpha_correctors": 2}
+    chosen = {"pressure_smoother": "DIC", "pressure_tolerance": 1e-8, "pressure_rel_tol": 0.05, "n_alpha_correctors": 2}
     render_case(["common", "silo"], tmp_path, case.case_values(config.from_mapping({"numerics": chosen})))
     solution = case.FoamFile(tmp_path / "system" / "fvSolution")
     assert solution[("solvers", "p_rgh", "smoother")] == "DIC"
     assert solution[("solvers", "p_rgh", "tolerance")] == pytest.approx(1e-8)
-    assert solution[("solvers", "p_rgh", "relTol")] == pytest.approx(0.2)
+    assert solution[("solvers", "p_rgh", "relTol")] == pytest.approx(0.05)
     assert solution[("solvers", "p_rghFinal", "relTol")] == 0
     assert solution[("solvers", '"alpha.granular.*"', "nAlphaCorr")] == 2
     for key, value, allowed in (
