@@ -24,7 +24,8 @@ Variants (--variants):
 
 Each (variant, resolution, max dt) is one run of the reference silo (or the
 narrow one). Per variant and resolution the table gives Q, its fit
-uncertainty, the static fraction, steps, the mean step, wall time and wall
+uncertainty, the spread of the outflow rates in 2.5-unit bins over Q's fit
+window (largest less smallest, over their mean), the static fraction, steps, the mean step, wall time and wall
 time per unit of simulated time; Q's error against the dt -> 0 value of the
 granular variant at that resolution (a model variant's against its own) (first order from its two smallest
 steps where its three smallest are monotone, else its smallest step's Q),
@@ -48,6 +49,7 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
@@ -64,8 +66,10 @@ SILOS = {
 }
 
 #: The linear solvers' settings the rows marked "tight" ran with: three
-#: pressure correctors, two MULES corrections, the pressure DIC-smoothed to
-#: 1e-8 (the defaults are two, one and Gauss-Seidel, docs/cost.md)
+#: pressure correctors (those before the last to 1% of their initial
+#: residual), two MULES corrections, the pressure DIC-smoothed to 1e-8 (the
+#: defaults are two correctors, the first to a fifth, one MULES correction
+#: and Gauss-Seidel, docs/cost.md)
 TIGHT = {
     "n_correctors": 3,
     "n_alpha_correctors": 2,
@@ -105,10 +109,14 @@ MODEL_VARIANTS = {
 }
 VARIANTS.update({name: ("granularInterFoam", TIGHT if name.endswith("-tight") else {}) for name in MODEL_VARIANTS})
 
-_TIGHT_TEXT = "3 pressure correctors, 2 MULES corrections, the pressure DIC-smoothed to 1e-8"
+_TIGHT_TEXT = (
+    "3 pressure correctors (the first two to 1% of their initial residual), 2 MULES corrections, "
+    "the pressure DIC-smoothed to 1e-8"
+)
 DESCRIPTIONS = {
     "granular": "granularInterFoam at pysilo's defaults: predictor off, SIMPLEC with consistentMaxRatio 1e4, "
-    "2 pressure correctors, 1 MULES correction, the pressure Gauss-Seidel-smoothed to 1e-8",
+    "2 pressure correctors (the first to a fifth of its initial residual), 1 MULES correction, "
+    "the pressure Gauss-Seidel-smoothed to 1e-8",
     "granular-ncorr3": "the defaults with 3 pressure correctors",
     "granular-tight": f"the defaults with the tight linear solvers: {_TIGHT_TEXT}",
     "interFoam": "stock interFoam with the muI library, momentum predictor off (PISO), the tight linear solvers",
@@ -136,6 +144,19 @@ REFERENCES = {
 
 REFERENCE_VARIANT = "granular"
 TOLERANCE = 0.01
+#: the width of the bins whose outflow rates the bin_spread column compares
+SPREAD_BIN = 2.5
+
+
+def bin_spread(t: np.ndarray, mass: np.ndarray, window: tuple[float, float], width: float = SPREAD_BIN) -> float:
+    """The outflow rates -dM/dt in bins of `width` over `window`: their range
+    over their mean. An oscillating or drifting rate shows here, where the
+    fitted Q and its uncertainty average it away."""
+    edges = np.arange(window[0], window[1] + 1e-9, width)
+    if len(edges) < 3:
+        return float("nan")
+    rates = -np.diff(np.interp(edges, t, mass)) / width
+    return float((rates.max() - rates.min()) / rates.mean())
 
 
 def one_run(job: tuple) -> dict:
@@ -186,9 +207,11 @@ def one_run(job: tuple) -> dict:
         row["status"] = f"failed: {str(exc).splitlines()[0][:160]}"
         return row
     cost = results.cost
+    t, mass = post.whole_silo_mass(folder, configured)
     row.update(
         Q=results.flow_rate.Q,
         Q_uncertainty=results.flow_rate.uncertainty,
+        bin_spread=bin_spread(t, mass, results.flow_rate.window),
         static_fraction=results.static_fraction.total,
         steps=cost.steps,
         mean_dt=args["end_time"] / cost.steps,
@@ -290,6 +313,7 @@ def markdown(table: pd.DataFrame, lines: list[str], args: argparse.Namespace) ->
         "mean_dt",
         "Q",
         "Q_uncertainty",
+        "bin_spread",
         "error",
         "static_fraction",
         "steps",
@@ -322,6 +346,8 @@ def markdown(table: pd.DataFrame, lines: list[str], args: argparse.Namespace) ->
                 cells.append("")
             elif c == "error":
                 cells.append(f"{v:+.2%}")
+            elif c == "bin_spread":
+                cells.append(f"{v:.2%}")
             elif isinstance(v, float):
                 cells.append(f"{v:.4g}")
             else:
