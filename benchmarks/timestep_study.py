@@ -21,12 +21,16 @@ Variants (--variants):
   dilatancy, nonlocal, both    granularInterFoam's defaults with that model, after
                                a base-model spin-up to t = 15 (the extension study's);
                                with -tight, with the tight linear solvers
+  nonlocal-outer2, -outer3     the nonlocal model with 2 or 3 outer correctors
+  nonlocal-ddt1                the nonlocal model with the ddtCorr coefficient 1
 
 Each (variant, resolution, max dt) is one run of the reference silo (or the
 narrow one). Per variant and resolution the table gives Q, its fit
-uncertainty, the spread of the outflow rates in 2.5-unit bins over Q's fit
-window (largest less smallest, over their mean), the static fraction, steps, the mean step, wall time and wall
-time per unit of simulated time; Q's error against the dt -> 0 value of the
+uncertainty, the spread of the outflow rates in 2.5-unit bins over the
+second half of Q's fit window (largest less smallest, over their mean) and
+the standard deviation of the outflow sampled every step over the same half
+(over its mean: an oscillation faster than a bin), the static fraction,
+steps, the mean step, wall time and wall time per unit of simulated time; Q's error against the dt -> 0 value of the
 granular variant at that resolution (a model variant's against its own) (first order from its two smallest
 steps where its three smallest are monotone, else its smallest step's Q),
 and for each variant the largest max dt whose Q is within 1% of it.
@@ -56,6 +60,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from pysilo import case, config, post, run, validation  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
+from pysilo.fields import function_object_table  # noqa: E402
 from pysilo.mesh_error import UNRECORDED_MAX_CO  # noqa: E402
 from pysilo.numerics import silo_numerics  # noqa: E402
 from pysilo.study import SPIN_UP  # noqa: E402
@@ -106,8 +111,24 @@ MODEL_VARIANTS = {
     "dilatancy-tight": "dilatancy",
     "nonlocal-tight": "nonlocal",
     "both-tight": "both",
+    "nonlocal-outer2": "nonlocal",
+    "nonlocal-outer3": "nonlocal",
+    "nonlocal-ddt1": "nonlocal",
 }
-VARIANTS.update({name: ("granularInterFoam", TIGHT if name.endswith("-tight") else {}) for name in MODEL_VARIANTS})
+#: the nonlocal model's coupling variants: the fluidity solved again in each
+#: of 2 or 3 outer correctors, or the face flux's ddtCorr fully coupled;
+#: judged against the nonlocal model's own small-step limit
+MODEL_COUPLINGS = {
+    "nonlocal-outer2": {"n_outer_correctors": 2},
+    "nonlocal-outer3": {"n_outer_correctors": 3},
+    "nonlocal-ddt1": {"ddt_phi_coeff": 1.0},
+}
+VARIANTS.update(
+    {
+        name: ("granularInterFoam", TIGHT if name.endswith("-tight") else MODEL_COUPLINGS.get(name, {}))
+        for name in MODEL_VARIANTS
+    }
+)
 
 _TIGHT_TEXT = (
     "3 pressure correctors (the first two to 1% of their initial residual), 2 MULES corrections, "
@@ -132,6 +153,11 @@ DESCRIPTIONS = {
         + (f", with the tight linear solvers ({_TIGHT_TEXT})" if name.endswith("-tight") else "")
         for name, model in MODEL_VARIANTS.items()
     },
+    "nonlocal-outer2": "the nonlocal model with 2 outer correctors (the fluidity solved in each), "
+    "judged against nonlocal",
+    "nonlocal-outer3": "the nonlocal model with 3 outer correctors, judged against nonlocal",
+    "nonlocal-ddt1": "the nonlocal model with the ddtCorr coefficient 1 (numerics.ddt_phi_coeff), "
+    "judged against nonlocal",
 }
 
 #: the variant whose dt -> 0 value a coupling variant's error is measured
@@ -149,14 +175,29 @@ SPREAD_BIN = 2.5
 
 
 def bin_spread(t: np.ndarray, mass: np.ndarray, window: tuple[float, float], width: float = SPREAD_BIN) -> float:
-    """The outflow rates -dM/dt in bins of `width` over `window`: their range
-    over their mean. An oscillating or drifting rate shows here, where the
-    fitted Q and its uncertainty average it away."""
-    edges = np.arange(window[0], window[1] + 1e-9, width)
+    """The outflow rates -dM/dt in bins of `width` over the second half of
+    `window`, Q's fit window: their range over their mean. An oscillating or
+    drifting rate shows here, where the fitted Q and its uncertainty average
+    it away; the first half is left out, where an extension may still be
+    settling after its switch."""
+    start = 0.5 * (window[0] + window[1])
+    edges = np.arange(start, window[1] + 1e-9, width)
     if len(edges) < 3:
         return float("nan")
     rates = -np.diff(np.interp(edges, t, mass)) / width
     return float((rates.max() - rates.min()) / rates.mean())
+
+
+def outflow_oscillation(flow: np.ndarray, window: tuple[float, float]) -> float:
+    """The standard deviation of the orifice's outflow, sampled every step
+    (the case's `outflow` function object: rows of time and flux), over the
+    second half of `window`, relative to its mean: an oscillation of a
+    period shorter than a bin, which bin_spread averages away."""
+    start = 0.5 * (window[0] + window[1])
+    samples = flow[(flow[:, 0] >= start) & (flow[:, 0] <= window[1]), 1]
+    if len(samples) < 2:
+        return float("nan")
+    return float(np.std(samples) / abs(np.mean(samples)))
 
 
 def one_run(job: tuple) -> dict:
@@ -212,6 +253,7 @@ def one_run(job: tuple) -> dict:
         Q=results.flow_rate.Q,
         Q_uncertainty=results.flow_rate.uncertainty,
         bin_spread=bin_spread(t, mass, results.flow_rate.window),
+        outflow_std=outflow_oscillation(function_object_table(folder, "outflow"), results.flow_rate.window),
         static_fraction=results.static_fraction.total,
         steps=cost.steps,
         mean_dt=args["end_time"] / cost.steps,
@@ -283,11 +325,17 @@ def summarise(table: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
         level = (table.cells_across == cells) & (table.orifice_refinement == levels)
         name = f"{cells} across" + (f" + {levels} orifice levels" if levels else "")
         present = set(at_level.variant)
-        for reference in (*dict.fromkeys(REFERENCES.values()), *MODEL_VARIANTS):
+        for reference in (
+            *dict.fromkeys(REFERENCES.values()),
+            *(v for v in MODEL_VARIANTS if v not in MODEL_COUPLINGS),
+        ):
             # a model variant is measured against its own small-step limit;
             # a coupling variant against its family's default
             if reference in MODEL_VARIANTS:
-                judged = [reference]
+                judged = [
+                    reference,
+                    *sorted(v for v in present if v in MODEL_COUPLINGS and MODEL_VARIANTS[v] == reference),
+                ]
             else:
                 judged = sorted(v for v in present if REFERENCES.get(v) == reference)
             if not judged or (reference in MODEL_VARIANTS and reference not in present):
@@ -314,6 +362,7 @@ def markdown(table: pd.DataFrame, lines: list[str], args: argparse.Namespace) ->
         "Q",
         "Q_uncertainty",
         "bin_spread",
+        "outflow_std",
         "error",
         "static_fraction",
         "steps",
@@ -346,7 +395,7 @@ def markdown(table: pd.DataFrame, lines: list[str], args: argparse.Namespace) ->
                 cells.append("")
             elif c == "error":
                 cells.append(f"{v:+.2%}")
-            elif c == "bin_spread":
+            elif c in ("bin_spread", "outflow_std"):
                 cells.append(f"{v:.2%}")
             elif isinstance(v, float):
                 cells.append(f"{v:.4g}")
