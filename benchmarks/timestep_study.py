@@ -21,8 +21,9 @@ Variants (--variants):
   dilatancy, nonlocal, both    granularInterFoam's defaults with that model, after
                                a base-model spin-up to t = 15 (the extension study's);
                                with -tight, with the tight linear solvers
-  nonlocal-outer2, -outer3     the nonlocal model with 2 or 3 outer correctors
-  nonlocal-ddt1                the nonlocal model with the ddtCorr coefficient 1
+  nonlocal-openfoam-ddt        the nonlocal model with OpenFOAM's ddtCorr coefficient
+                               (its default is 1); -outer2, -outer3: with 2 or 3
+                               outer correctors
 
 Each (variant, resolution, max dt) is one run of the reference silo (or the
 narrow one). Per variant and resolution the table gives Q, its fit
@@ -111,21 +112,25 @@ MODEL_VARIANTS = {
     "dilatancy-tight": "dilatancy",
     "nonlocal-tight": "nonlocal",
     "both-tight": "both",
-    "nonlocal-outer2": "nonlocal",
-    "nonlocal-outer3": "nonlocal",
-    "nonlocal-ddt1": "nonlocal",
+    "nonlocal-openfoam-ddt": "nonlocal",
+    "nonlocal-openfoam-ddt-outer2": "nonlocal",
+    "nonlocal-openfoam-ddt-outer3": "nonlocal",
 }
-#: the nonlocal model's coupling variants: the fluidity solved again in each
-#: of 2 or 3 outer correctors, or the face flux's ddtCorr fully coupled;
-#: judged against the nonlocal model's own small-step limit
+#: the numerics of the model variants that are not the model's defaults:
+#: OpenFOAM's ddtCorr coefficient instead of the nonlocal model's 1, and with
+#: it the fluidity solved again in each of 2 or 3 outer correctors
 MODEL_COUPLINGS = {
-    "nonlocal-outer2": {"n_outer_correctors": 2},
-    "nonlocal-outer3": {"n_outer_correctors": 3},
-    "nonlocal-ddt1": {"ddt_phi_coeff": 1.0},
+    "nonlocal-openfoam-ddt": {"ddt_phi_coeff": None},
+    "nonlocal-openfoam-ddt-outer2": {"ddt_phi_coeff": None, "n_outer_correctors": 2},
+    "nonlocal-openfoam-ddt-outer3": {"ddt_phi_coeff": None, "n_outer_correctors": 3},
+    # its rows were measured with OpenFOAM's coefficient
+    "nonlocal-tight": {**TIGHT, "ddt_phi_coeff": None},
 }
+#: the variants judged against their model's own small-step limit
+COUPLINGS = [name for name in MODEL_COUPLINGS if not name.endswith("-tight")]
 VARIANTS.update(
     {
-        name: ("granularInterFoam", TIGHT if name.endswith("-tight") else MODEL_COUPLINGS.get(name, {}))
+        name: ("granularInterFoam", MODEL_COUPLINGS.get(name, TIGHT if name.endswith("-tight") else {}))
         for name in MODEL_VARIANTS
     }
 )
@@ -153,11 +158,12 @@ DESCRIPTIONS = {
         + (f", with the tight linear solvers ({_TIGHT_TEXT})" if name.endswith("-tight") else "")
         for name, model in MODEL_VARIANTS.items()
     },
-    "nonlocal-outer2": "the nonlocal model with 2 outer correctors (the fluidity solved in each), "
-    "judged against nonlocal",
-    "nonlocal-outer3": "the nonlocal model with 3 outer correctors, judged against nonlocal",
-    "nonlocal-ddt1": "the nonlocal model with the ddtCorr coefficient 1 (numerics.ddt_phi_coeff), "
-    "judged against nonlocal",
+    "nonlocal-openfoam-ddt": "the nonlocal model with OpenFOAM's ddtCorr coefficient (numerics.ddt_phi_coeff "
+    "null) instead of its default 1, judged against nonlocal",
+    "nonlocal-openfoam-ddt-outer2": "the same with 2 outer correctors (the fluidity solved in each)",
+    "nonlocal-openfoam-ddt-outer3": "the same with 3 outer correctors",
+    "nonlocal-tight": f"the nonlocal model with the tight linear solvers ({_TIGHT_TEXT}) and OpenFOAM's "
+    "ddtCorr coefficient, after a base spin-up to t = 15",
 }
 
 #: the variant whose dt -> 0 value a coupling variant's error is measured
@@ -327,14 +333,14 @@ def summarise(table: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
         present = set(at_level.variant)
         for reference in (
             *dict.fromkeys(REFERENCES.values()),
-            *(v for v in MODEL_VARIANTS if v not in MODEL_COUPLINGS),
+            *(v for v in MODEL_VARIANTS if v not in COUPLINGS),
         ):
             # a model variant is measured against its own small-step limit;
             # a coupling variant against its family's default
             if reference in MODEL_VARIANTS:
                 judged = [
                     reference,
-                    *sorted(v for v in present if v in MODEL_COUPLINGS and MODEL_VARIANTS[v] == reference),
+                    *sorted(v for v in present if v in COUPLINGS and MODEL_VARIANTS[v] == reference),
                 ]
             else:
                 judged = sorted(v for v in present if REFERENCES.get(v) == reference)

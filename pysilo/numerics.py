@@ -118,6 +118,12 @@ NONLOCAL_MAX_DELTA_T = 0.01
 #: The nonlocal models keep three pressure correctors: with two their Q
 #: moves by -0.4% (the default diamond), as much as their step's error
 NONLOCAL_N_CORRECTORS = 3
+#: The nonlocal models' ddtCorr coupling coefficient (Numerics.ddt_phi_coeff).
+#: With OpenFOAM's own, on 128 uniform below the step's stability limit, Q
+#: falls by 0.7% at each halving of the step (22.82, 22.66, 22.50 at Courant
+#: numbers 0.04, 0.02, 0.01) and no dt -> 0 value is in sight; with 1 it
+#: converges (22.74, 22.70, 22.67; docs/nonlocal.md, "The time step")
+NONLOCAL_DDT_PHI_COEFF = 1.0
 
 #: The dilatant models' ddtCorr coupling coefficient (Numerics.ddt_phi_coeff)
 #: and their largest step. With the coefficient 1, on the default mesh
@@ -164,12 +170,17 @@ NONLOCAL_MODELS = ("nonlocal", "both")
 
 def silo_numerics(model: str = "base") -> Numerics:
     """The default numerics of a silo run with `model`: SILO_NUMERICS, with
-    the nonlocal models' smaller step and three pressure correctors, and the dilatant models' flux
-    correction coefficient of 1 and step of at most 0.005."""
+    the nonlocal models' smaller step and three pressure correctors, the flux
+    correction coefficient of 1 of the nonlocal and the dilatant models, and
+    the dilatant models' step of at most 0.005."""
     numerics = SILO_NUMERICS
     if model in NONLOCAL_MODELS:
         numerics = replace(
-            numerics, max_co=NONLOCAL_MAX_CO, max_delta_t=NONLOCAL_MAX_DELTA_T, n_correctors=NONLOCAL_N_CORRECTORS
+            numerics,
+            max_co=NONLOCAL_MAX_CO,
+            max_delta_t=NONLOCAL_MAX_DELTA_T,
+            n_correctors=NONLOCAL_N_CORRECTORS,
+            ddt_phi_coeff=NONLOCAL_DDT_PHI_COEFF,
         )
     if model in DILATANT_MODELS:
         numerics = replace(

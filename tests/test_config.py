@@ -101,9 +101,10 @@ def test_each_model_brings_its_own_numerics():
     from pysilo.numerics import NONLOCAL_MAX_CO
 
     base, dilatancy, fluidity, both = (config.from_mapping({"run": {"model": m}}).numerics for m in config.MODELS)
-    # the dilatant models' face flux correction is coupled fully (docs/dilatancy.md)
-    assert base.ddt_phi_coeff is None and fluidity.ddt_phi_coeff is None
-    assert dilatancy.ddt_phi_coeff == 1.0 and both.ddt_phi_coeff == 1.0
+    # the extensions' face flux correction is coupled fully (docs/dilatancy.md,
+    # docs/nonlocal.md); the base model keeps OpenFOAM's
+    assert base.ddt_phi_coeff is None
+    assert dilatancy.ddt_phi_coeff == fluidity.ddt_phi_coeff == both.ddt_phi_coeff == 1.0
     assert both.max_co == fluidity.max_co == NONLOCAL_MAX_CO and dilatancy.max_co == base.max_co
     # a file's own numerics keys are kept, the rest is the model's
     assert dilatancy.max_delta_t == 0.005 and both.max_delta_t == 0.005 and base.max_delta_t == 0.02
@@ -143,7 +144,7 @@ def test_a_model_set_on_the_command_line_brings_its_numerics(tmp_path):
     file.write_text("run: {model: dilatancy}\nnumerics: {max_co: 0.3}\n")
     args = build_parser().parse_args(["run", str(file), "--set", "run.model=nonlocal"])
     numerics = _config(args).numerics
-    assert numerics.ddt_phi_coeff is None  # not the file's model's
+    assert numerics.n_correctors == 3  # the nonlocal model's, not the file's model's
     assert numerics.max_delta_t == 0.01 and numerics.max_co == 0.3  # nonlocal's step, the file's Courant number
 
 
