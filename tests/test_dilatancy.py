@@ -4,6 +4,8 @@ a discharge, a coarse silo's Q against the base model's (printed, not
 asserted: it rests on the relaxation strain, docs/dilatancy.md), and the
 dilatation bound's default against the unbounded model."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from foamlib import FoamFile
@@ -27,7 +29,11 @@ def test_dilatancy_parameters_are_checked(name, value, allowed):
 
 
 def test_phi_grad_zero_reproduces_the_base_model(tmp_path, foam_env):
-    # eight steps, as for A = 0: round-off grows by about 1.5 per step at the onset
+    # eight steps, as for A = 0: round-off grows by about 1.5 per step at the onset.
+    # Every pressure solve goes to the absolute tolerance: a solve stopped at a
+    # relative one ends where the two paths' round-off puts its residual, and
+    # the fields then differ by the solver's tolerance rather than round-off
+    numerics = dataclasses.replace(SILO_NUMERICS, pressure_rel_tol=0.0)
     fields = {}
     for model, params in (("base", MuIParameters()), ("dilatancy", MuIParameters(phi_grad=0.0))):
         result = validation.silo_box(
@@ -37,6 +43,7 @@ def test_phi_grad_zero_reproduces_the_base_model(tmp_path, foam_env):
             write_interval=0.0199,
             params=params,
             model=model,
+            numerics=numerics,
         )
         last = latest_time(result.case)
         fields[model] = {name: read_field(result.case, name, last) for name in ("U", "p", "alpha.granular")}
