@@ -57,8 +57,8 @@ class Numerics:
     #: The smoother of the pressure's GAMG solver (fvSolution p_rgh)
     pressure_smoother: str = "DIC"
     #: The pressure solves' absolute tolerance; the last of a step (p_rghFinal)
-    #: is solved to it, the correctors before it to 1% of their initial
-    #: residual at most
+    #: is solved to it, the correctors before it to pressure_rel_tol of their
+    #: initial residual at most
     pressure_tolerance: float = 1e-8
     #: The relative tolerance of the pressure correctors before the last of a
     #: step (fvSolution p_rgh relTol); the last one goes to pressure_tolerance
@@ -108,11 +108,11 @@ SILO_NUMERICS = Numerics(
 )
 
 #: The default step of the models with the nonlocal fluidity: a Courant
-#: number of 0.04, and dt at most 0.01. Their Q moves with the step far more
-#: than the base model's, and the threshold goes with the orifice's cells: on
-#: the default mesh, against max dt 0.00125, Q is 18% low at max dt 0.01
-#: (Courant number 0.14), 13% at 0.005 (0.07) and 0.5% at 0.0025 (0.04); on
-#: 128 uniform, 0.8% at 0.01 (about 0.03) and 16% at 0.02 (docs/nonlocal.md)
+#: number of 0.04, and dt at most 0.01. Above a Courant number of about 0.05
+#: the fluidity, solved once a step from the step before's velocity, is
+#: unstable: Q is 9% to 16% low at 0.05 to 0.08 on the default mesh, 10% to
+#: 18% at 0.06 to 0.08 on 128 uniform; at 0.04, with the ddtCorr coefficient
+#: below, it is within 0.5% of its dt -> 0 value on both (docs/nonlocal.md)
 NONLOCAL_MAX_CO = 0.04
 NONLOCAL_MAX_DELTA_T = 0.01
 #: The nonlocal models keep three pressure correctors: with two their Q
