@@ -61,7 +61,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from pysilo import case, config, post, run, validation  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
-from pysilo.fields import function_object_table  # noqa: E402
+from pysilo.fields import binned_outflow, function_object_table  # noqa: E402
 from pysilo.mesh_error import UNRECORDED_MAX_CO  # noqa: E402
 from pysilo.numerics import silo_numerics  # noqa: E402
 from pysilo.study import SPIN_UP  # noqa: E402
@@ -116,24 +116,23 @@ MODEL_VARIANTS = {
     "nonlocal-openfoam-ddt-outer2": "nonlocal",
     "nonlocal-openfoam-ddt-outer3": "nonlocal",
 }
-#: the numerics of the model variants that are not the model's defaults:
-#: OpenFOAM's ddtCorr coefficient instead of the nonlocal model's 1, and with
-#: it the fluidity solved again in each of 2 or 3 outer correctors
+#: the model variants judged against their model's own small-step limit, and
+#: their numerics: OpenFOAM's ddtCorr coefficient instead of the nonlocal
+#: model's 1, and with it the fluidity solved again in each of 2 or 3 outer
+#: correctors
 MODEL_COUPLINGS = {
     "nonlocal-openfoam-ddt": {"ddt_phi_coeff": None},
     "nonlocal-openfoam-ddt-outer2": {"ddt_phi_coeff": None, "n_outer_correctors": 2},
     "nonlocal-openfoam-ddt-outer3": {"ddt_phi_coeff": None, "n_outer_correctors": 3},
-    # its rows were measured with OpenFOAM's coefficient
-    "nonlocal-tight": {**TIGHT, "ddt_phi_coeff": None},
 }
-#: the variants judged against their model's own small-step limit
-COUPLINGS = [name for name in MODEL_COUPLINGS if not name.endswith("-tight")]
 VARIANTS.update(
     {
-        name: ("granularInterFoam", MODEL_COUPLINGS.get(name, TIGHT if name.endswith("-tight") else {}))
+        name: ("granularInterFoam", TIGHT if name.endswith("-tight") else MODEL_COUPLINGS.get(name, {}))
         for name in MODEL_VARIANTS
     }
 )
+# its rows were measured with OpenFOAM's coefficient
+VARIANTS["nonlocal-tight"] = ("granularInterFoam", {**TIGHT, "ddt_phi_coeff": None})
 
 _TIGHT_TEXT = (
     "3 pressure correctors (the first two to 1% of their initial residual), 2 MULES corrections, "
@@ -190,7 +189,7 @@ def bin_spread(t: np.ndarray, mass: np.ndarray, window: tuple[float, float], wid
     edges = np.arange(start, window[1] + 1e-9, width)
     if len(edges) < 3:
         return float("nan")
-    rates = -np.diff(np.interp(edges, t, mass)) / width
+    rates = binned_outflow(t, mass, edges, width)
     return float((rates.max() - rates.min()) / rates.mean())
 
 
@@ -333,14 +332,14 @@ def summarise(table: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
         present = set(at_level.variant)
         for reference in (
             *dict.fromkeys(REFERENCES.values()),
-            *(v for v in MODEL_VARIANTS if v not in COUPLINGS),
+            *(v for v in MODEL_VARIANTS if v not in MODEL_COUPLINGS),
         ):
             # a model variant is measured against its own small-step limit;
             # a coupling variant against its family's default
             if reference in MODEL_VARIANTS:
                 judged = [
                     reference,
-                    *sorted(v for v in present if v in COUPLINGS and MODEL_VARIANTS[v] == reference),
+                    *sorted(v for v in present if v in MODEL_COUPLINGS and MODEL_VARIANTS[v] == reference),
                 ]
             else:
                 judged = sorted(v for v in present if REFERENCES.get(v) == reference)

@@ -128,3 +128,11 @@ def grain_mass_table(case: Path, rho_granular: float) -> tuple[NDArray[np.float6
     except FileNotFoundError:
         rows = function_object_table(case, "grainVolume")
     return rows[:, 0], rows[:, 1] * rho_granular
+
+
+def binned_outflow(
+    t: NDArray[np.float64], mass: NDArray[np.float64], edges: NDArray[np.float64], width: float
+) -> NDArray[np.float64]:
+    """The outflow rate -dM/dt of a mass history (t, M) in each bin between
+    consecutive `edges`, `width` apart."""
+    return -np.diff(np.interp(edges, t, mass)) / width

@@ -27,6 +27,7 @@ from . import config as config_module
 from . import results as results_module
 from .config import AUTO, RunConfig
 from .fields import (
+    binned_outflow,
     cell_centres,
     cell_volumes,
     complete_field_times,
@@ -213,7 +214,7 @@ def _overshoot(t: NDArray, mass: NDArray, bin_width: float, settled: float) -> i
     edges = np.arange(t[0], t[-1] + 1e-9 * bin_width, bin_width)
     if len(edges) < 5:
         return 0
-    rate = -np.diff(np.interp(edges, t, mass)) / bin_width
+    rate = binned_outflow(t, mass, edges, bin_width)
     n = len(rate)
     d = int(np.argmin([np.var(rate[k:]) / (n - k) for k in range(n // 2 + 1)]))
     if d == 0:

@@ -30,7 +30,7 @@ from . import case as case_module
 from . import config as config_module
 from . import foam
 from .config import AUTO
-from .fields import complete_field_times, grain_mass_table, times
+from .fields import binned_outflow, complete_field_times, grain_mass_table, times
 from .numerics import STOP_FILE
 
 logger = logging.getLogger(__name__)
@@ -303,7 +303,7 @@ class SettlingWatch:
         if complete < self.bins:
             return False
         edges = self.bin_width * np.arange(complete - self.bins, complete + 1)
-        rates = -np.diff(np.interp(edges, times_, mass)) / self.bin_width
+        rates = binned_outflow(times_, mass, edges, self.bin_width)
         return bool(rates.min() > 0 and rates.max() - rates.min() <= self.tolerance * rates.mean())
 
 
