@@ -4,8 +4,9 @@ Q comes from a straight-line fit of the granular mass M(t) over a steady
 window found from the data: the discharge rate -dM/dt, smoothed over
 `smoothing` time units, must stay within `tolerance` of the median rate of
 the second half of the run from the window's start to its end, less a
-start-up overshoot at its head in a run from rest (found by the marginal
-standard error rule). The window
+transient at its head (found by the marginal standard error rule): a
+start-up overshoot in a run from rest, the extension's approach to its own
+rate from either side after a spin-up. The window
 ends before the silo has lost `max_drained` of its fill (the end of the
 discharge is not steady). Q's uncertainty is the larger of the fit's
 standard error and half the difference between the two halves' rates.
@@ -41,6 +42,19 @@ from .run import RunRecord, check_due
 STATIC_SPEED = 1e-3
 """|u| below which granular material counts as static (docs/model.md), in sqrt(g d)."""
 
+SWITCH_SETTLED = 0.005
+"""After a spin-up, how close (relative) the rate must have come to the
+rest of the window's for the switch's transient to count as over. The
+extension approaches its rate from the base model's over 5 to 10 time
+units, by up to 1.5% from below or above within the band (docs/usage.md,
+"Post"); kept, that head holds Q off by up to 0.3% and keeps the window's
+halves apart."""
+
+MIN_WINDOW_AFTER_SPIN_UP = 5.0
+"""The automatic stop's window after a spin-up, the switch's transient left
+out: the spin-up has made the flow, and the extension's rate, once its
+transient is over, has no start-up of its own left to wait for."""
+
 
 class PostError(RuntimeError):
     pass
@@ -65,8 +79,10 @@ def whole_silo_mass(case: Path, config: RunConfig) -> tuple[NDArray, NDArray]:
 class ConvergenceWatch:
     """Answers, during a run, whether Q has converged: every `check_every`
     time units it fits Q to the grain mass so far; converged once the rate
-    has been within the fit's band for `min_window` (the fit's window and any
-    overshoot left out ahead of it) and Q has moved by at most `tolerance` (relative)
+    has been within the fit's band for `min_window` (from rest: the fit's
+    window and any overshoot left out ahead of it; after a spin-up
+    `min_window_after_spin_up`, the fit's window alone, the switch's
+    transient left out) and Q has moved by at most `tolerance` (relative)
     since the last check, with an uncertainty within `tolerance` too."""
 
     case: Path
@@ -77,6 +93,7 @@ class ConvergenceWatch:
     """The spin-up's end; None: the case's switch time (a spin-up "auto")."""
     check_every: float = 5.0
     min_window: float = 20.0
+    min_window_after_spin_up: float = MIN_WINDOW_AFTER_SPIN_UP
     history: list[tuple[float, float]] = field(default_factory=list)
     _next_check: float = 0.0
 
@@ -88,7 +105,10 @@ class ConvergenceWatch:
             q = flow_rate(*grain_mass_history(self.case, self.rho_granular), self.phi_rho_s, after=after)
         except (PostError, ValueError, np.linalg.LinAlgError):
             return False
-        if q.settled_span < self.min_window:
+        if after > 0.0:
+            if q.window[1] - q.window[0] < self.min_window_after_spin_up:
+                return False
+        elif q.settled_span < self.min_window:
             return False
         previous = self.history[-1][1] if self.history else None
         self.history.append((t, q.Q))
@@ -126,6 +146,7 @@ def flow_rate(
     smoothing: float = 2.0,
     tolerance: float = 0.1,
     settled: float = 0.01,
+    switch_settled: float = SWITCH_SETTLED,
     max_drained: float = 0.6,
     after: float = 0.0,
     longest_plateau: bool = False,
@@ -133,8 +154,11 @@ def flow_rate(
     """Q = -(dM/dt)/(phi_max rho_s) over the automatically found steady window
     (which starts no earlier than `after`: the end of a spin-up): from the
     last time the smoothed rate left the band of `tolerance` around the
-    second half's median, less a start-up overshoot at its head in a run
-    from rest (`_overshoot`). Where that leaves too short a window (a fast silo
+    second half's median, less a transient at its head:
+    in a run from rest an overshoot above the rest of the window by more
+    than `settled` (`_overshoot`), after a spin-up the extension's approach
+    to its rate, from either side, by more than `switch_settled`
+    (`_switch_transient`). Where that leaves too short a window (a fast silo
     whose rate dips before the end) and `longest_plateau` is set, the longest
     stretch whose smoothed rate spreads by at most `tolerance` of its mean."""
     if len(t) < 10:
@@ -167,10 +191,14 @@ def flow_rate(
     if longest_plateau and too_short(t[window]):
         window = _longest_plateau(smooth, tolerance)
     overshoot = None
-    # a start from rest's overshoot; after a spin-up the rate comes to the
-    # extension's from the base model's, and the band's window stands
-    if after <= 0.0 and not too_short(t[window]):
-        head = _overshoot(t[window], mass[window], smoothing, settled)
+    # from rest a rate that rises to its plateau keeps its window: its slow
+    # rise is what Q's uncertainty carries. After a spin-up the head is the
+    # switch's, from whichever side the extension's rate lies
+    if not too_short(t[window]):
+        if after > 0.0:
+            head = _switch_transient(t[window], mass[window], smoothing, switch_settled)
+        else:
+            head = _overshoot(t[window], mass[window], smoothing, settled)
         if head and not too_short(t[window][head:]):
             start = window.start or 0
             overshoot = (float(t[start]), float(t[start + head]))
@@ -205,12 +233,13 @@ def _overshoot(t: NDArray, mass: NDArray, bin_width: float, settled: float) -> i
     1997) finds, on the window's rate in bins of `bin_width` and within its
     first half, where that head's mean rate is above the rest's by more than
     `settled` (relative) and by more than three of its standard errors; it
-    ends with the last of its bins off the rest's mean by more than `settled`. A
-    cylinder's rate overshoots its plateau by 7% inside the band before it
-    settles; kept, that head would hold Q high and keep the two halves of the
-    window apart, so the automatic stop would never agree. A rate that
-    approaches its plateau from below is left whole: its slow rise is what
-    the two halves' difference, Q's uncertainty, carries."""
+    ends with the last of its bins off the rest's mean by more than
+    `settled`. A cylinder's rate overshoots its plateau by 7% inside the
+    band before it settles; kept, that head would hold Q high and keep the
+    two halves of the window apart, so the automatic stop would never
+    agree. A rate that approaches its plateau from below is left whole: its
+    slow rise is what the two halves' difference, Q's uncertainty,
+    carries."""
     edges = np.arange(t[0], t[-1] + 1e-9 * bin_width, bin_width)
     if len(edges) < 5:
         return 0
@@ -227,6 +256,27 @@ def _overshoot(t: NDArray, mass: NDArray, bin_width: float, settled: float) -> i
     # rest's mean: the rule's own cut drifts on a plateau with little noise
     off = np.nonzero(np.abs(rate[:d] - rest) > settled * abs(rest))[0]
     return int(np.searchsorted(t, edges[off[-1] + 1]))
+
+
+def _switch_transient(t: NDArray, mass: NDArray, bin_width: float, settled: float) -> int:
+    """How many leading samples of a window after a spin-up are the
+    switch's transient: up to the end of the last bin of `bin_width`, in
+    the window's first half, whose rate is off the second half's mean by
+    more than `settled` (relative) and by more than three of the second
+    half's bin-to-bin standard deviations. The extension starts from the
+    base model's flow, so its rate comes to its own from either side; the
+    mean over such a head is too small for the overshoot's test
+    (`_overshoot`) to see, while its bias on Q is not."""
+    edges = np.arange(t[0], t[-1] + 1e-9 * bin_width, bin_width)
+    if len(edges) < 5:
+        return 0
+    rate = binned_outflow(t, mass, edges, bin_width)
+    half = len(rate) // 2
+    rest = rate[half:]
+    level = rest.mean()
+    band = max(settled * abs(level), 3.0 * rest.std())
+    off = np.nonzero(np.abs(rate[:half] - level) > band)[0]
+    return int(np.searchsorted(t, edges[off[-1] + 1])) if len(off) else 0
 
 
 def _longest_plateau(rate: NDArray, tolerance: float) -> slice:

@@ -216,8 +216,8 @@ def test_a_start_up_overshoot_inside_the_band_is_left_out_of_the_fit(tmp_path):
     upto = t <= 40.0
     kept = post.flow_rate(t[upto], mass[upto], 1.0, settled=1.0)
     assert kept.window[0] < 6.0 and kept.Q > 1.008 * 165.5
-    # after a spin-up (here to t = 2) the band's window stands
-    assert post.flow_rate(t[upto], mass[upto], 1.0, after=2.0).window[0] < 6.0
+    # after a spin-up (here to t = 2) the head is cut on either side
+    assert post.flow_rate(t[upto], mass[upto], 1.0, after=2.0).window[0] > 19.0
     # and the automatic stop, which such a head kept from agreeing, stops
     # once the rate has been in the band, overshoot and all, for 20 time units
     table = tmp_path / "postProcessing" / "grainVolume" / "0"
@@ -247,6 +247,50 @@ def test_noise_or_an_approach_from_below_leaves_the_window_whole():
     q = post.flow_rate(t, _mass_from_rate(t, rate), 1.0)
     assert q.window[0] < 6.0
     assert q == post.flow_rate(t, _mass_from_rate(t, rate), 1.0, settled=1.0)
+
+
+def _watch_stops(tmp_path, t, mass, after, ends):
+    table = tmp_path / "postProcessing" / "grainVolume" / "0"
+    table.mkdir(parents=True, exist_ok=True)
+    watch = post.ConvergenceWatch(tmp_path, rho_granular=1.0, phi_rho_s=1.0, tolerance=0.01, after=after)
+    for end in ends:
+        upto = t <= end
+        np.savetxt(table / "volFieldValue.dat", np.column_stack((t[upto], mass[upto])))
+        if watch(float(end)):
+            return float(end), watch
+    return None, watch
+
+
+@pytest.mark.parametrize("approach", [-2.5, +1.5])
+def test_after_a_spin_up_the_switch_transient_is_left_out_from_either_side(tmp_path, approach):
+    # the default diamond after a spin-up to t = 15: the nonlocal rate comes
+    # to its plateau from 2.5% below, both's from 1.5% above, decaying over
+    # 2 to 3 time units, inside the 10% band (docs/usage.md, "Post")
+    t = np.linspace(0.0, 70.0, 7001)
+    plateau = 100.0
+    rate = np.where(t < 15.0, 130.0, plateau * (1.0 + 0.01 * approach * np.exp(-(t - 15.0) / 2.5)))
+    mass = _mass_from_rate(t, rate, start=1.0e6)
+    upto = t <= 30.0
+    q = post.flow_rate(t[upto], mass[upto], 1.0, after=15.0)
+    assert q.overshoot is not None and q.overshoot[0] < 16.0 < 17.0 < q.window[0] < 21.0
+    assert q.Q == pytest.approx(plateau, rel=1e-3)
+    kept = post.flow_rate(t[upto], mass[upto], 1.0, after=15.0, switch_settled=1.0)
+    assert kept.overshoot is None and abs(kept.Q - plateau) > 1.7 * abs(q.Q - plateau)
+    # the automatic stop waits for a 5-unit window after the transient, not
+    # 20 from the switch: it stops at t = 30 rather than 40 to 45
+    stop, watch = _watch_stops(tmp_path, t, mass, 15.0, np.arange(20.0, 71.0, 5.0))
+    assert stop == 30.0 and watch.history[-1][1] == pytest.approx(plateau, rel=1e-3)
+
+
+def test_after_a_spin_up_noise_leaves_the_window_whole():
+    rng = np.random.default_rng(11)
+    t = np.linspace(15.0, 45.0, 3001)
+    knots = np.arange(15.0, 45.5, 0.5)
+    starts = []
+    for _ in range(50):
+        rate = np.interp(t, knots, 100.0 * (1.0 + 0.005 * rng.standard_normal(len(knots))))
+        starts.append(post.flow_rate(t, _mass_from_rate(t, rate), 1.0, after=15.0).window[0])
+    assert np.median(starts) < 16.0 and np.mean(np.array(starts) > 20.0) <= 0.1
 
 
 def test_ranks_follow_the_mesh():
