@@ -86,12 +86,17 @@ def _mesh(args: argparse.Namespace) -> int:
     return 0 if quality.ok else 1
 
 
+def _head_name(results: Results) -> str:
+    """What the head left out of Q's window was (post.flow_rate)."""
+    return "the switch's transient" if results.spin_up_end else "a start-up overshoot"
+
+
 def _print_results(folder: Path, results: Results) -> None:
     q, s, cost = results.flow_rate, results.static_fraction, results.cost
     print(
         f"{folder}: Q = {q.Q:.3f} +- {q.uncertainty:.3f} (fit over t in "
         f"[{q.window[0]:.1f}, {q.window[1]:.1f}]"
-        + (f", a start-up overshoot from t = {q.overshoot[0]:.1f} left out" if q.overshoot else "")
+        + (f", {_head_name(results)} from t = {q.overshoot[0]:.1f} left out" if q.overshoot else "")
         + f"); static fraction {s.total:.4f} "
         f"(above the insert {s.above_insert:.4f}"
         + "".join(f"; above insert {k} {share:.4f}" for k, share in enumerate(s.above_each, start=1))

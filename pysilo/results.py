@@ -26,12 +26,13 @@ class FlowRate:
     second_half: float
     fit_standard_error: float
     overshoot: tuple[float, float] | None = None
-    """A start-up overshoot left out ahead of the window (from, to), if any."""
+    """The transient left out ahead of the window (from, to), if any: a
+    start-up overshoot from rest, the switch's transient after a spin-up."""
 
     @property
     def settled_span(self) -> float:
         """How long the rate has been within the band: the window and the
-        overshoot left out ahead of it."""
+        transient left out ahead of it."""
         start = self.overshoot[0] if self.overshoot else self.window[0]
         return self.window[1] - start
 
