@@ -4,9 +4,9 @@ Q comes from a straight-line fit of the granular mass M(t) over a steady
 window found from the data: the discharge rate -dM/dt, smoothed over
 `smoothing` time units, must stay within `tolerance` of the median rate of
 the second half of the run from the window's start to its end, less a
-transient at its head (found by the marginal standard error rule): a
-start-up overshoot in a run from rest, the extension's approach to its own
-rate from either side after a spin-up. The window
+transient at its head: a start-up overshoot in a run from rest (found by
+the marginal standard error rule), the extension's approach to its own rate
+from either side after a spin-up. The window
 ends before the silo has lost `max_drained` of its fill (the end of the
 discharge is not steady). Q's uncertainty is the larger of the fit's
 standard error and half the difference between the two halves' rates.
@@ -44,10 +44,11 @@ STATIC_SPEED = 1e-3
 
 SWITCH_SETTLED = 0.005
 """After a spin-up, how close (relative) the rate must have come to the
-rest of the window's for the switch's transient to count as over. The
-extension approaches its rate from the base model's over 5 to 10 time
-units, by up to 1.5% from below or above within the band (docs/usage.md,
-"Post"); kept, that head holds Q off by up to 0.3% and keeps the window's
+mean of the window's second half for the switch's transient to count as
+over. On the default diamond the nonlocal rate comes from 2.5% below,
+`both`'s from 1.1% above, the dilatancy's swings from -6% to +1.7%, all
+within the band, over 5 to 10 time units (docs/usage.md, "Post"); kept,
+that head held the automatic stop's Q off by up to 0.4% and its window's
 halves apart."""
 
 MIN_WINDOW_AFTER_SPIN_UP = 5.0
