@@ -232,16 +232,24 @@ def test_a_start_up_overshoot_inside_the_band_is_left_out_of_the_fit(tmp_path):
     assert watch.history[-1][1] == pytest.approx(165.5, rel=0.002)
 
 
-def test_noise_or_an_approach_from_below_leaves_the_window_whole():
-    rng = np.random.default_rng(7)
-    t = np.linspace(0.0, 40.0, 4001)
-    knots = np.arange(0.0, 40.5, 0.5)
+def _noisy_window_starts(seed: int, start: float, span: float, noise: float, after: float = 0.0) -> np.ndarray:
+    """Where Q's window starts on 50 rates of 100 with `noise` (relative) at
+    knots 0.5 apart, over `span` time units from `start`."""
+    rng = np.random.default_rng(seed)
+    t = np.linspace(start, start + span, int(round(span * 100)) + 1)
+    knots = np.arange(start, start + span + 0.5, 0.5)
     starts = []
     for _ in range(50):
-        rate = np.interp(t, knots, 100.0 * (1.0 + 0.02 * rng.standard_normal(len(knots))))
-        starts.append(post.flow_rate(t, _mass_from_rate(t, rate), 1.0).window[0])
+        rate = np.interp(t, knots, 100.0 * (1.0 + noise * rng.standard_normal(len(knots))))
+        starts.append(post.flow_rate(t, _mass_from_rate(t, rate), 1.0, after=after).window[0])
+    return np.array(starts)
+
+
+def test_noise_or_an_approach_from_below_leaves_the_window_whole():
+    starts = _noisy_window_starts(7, 0.0, 40.0, 0.02)
+    t = np.linspace(0.0, 40.0, 4001)
     # the noise's own minimum may cut a head now and then, without bias
-    assert np.median(starts) < 1.0 and np.mean(np.array(starts) > 5.0) <= 0.1
+    assert np.median(starts) < 1.0 and np.mean(starts > 5.0) <= 0.1
     # a rise that reaches its plateau inside the band: the band's window
     rate = np.interp(t, [0.0, 6.0, 20.0, 40.0], [0.0, 95.0, 100.0, 100.0])
     q = post.flow_rate(t, _mass_from_rate(t, rate), 1.0)
@@ -283,14 +291,8 @@ def test_after_a_spin_up_the_switch_transient_is_left_out_from_either_side(tmp_p
 
 
 def test_after_a_spin_up_noise_leaves_the_window_whole():
-    rng = np.random.default_rng(11)
-    t = np.linspace(15.0, 45.0, 3001)
-    knots = np.arange(15.0, 45.5, 0.5)
-    starts = []
-    for _ in range(50):
-        rate = np.interp(t, knots, 100.0 * (1.0 + 0.005 * rng.standard_normal(len(knots))))
-        starts.append(post.flow_rate(t, _mass_from_rate(t, rate), 1.0, after=15.0).window[0])
-    assert np.median(starts) < 16.0 and np.mean(np.array(starts) > 20.0) <= 0.1
+    starts = _noisy_window_starts(11, 15.0, 30.0, 0.005, after=15.0)
+    assert np.median(starts) < 16.0 and np.mean(starts > 20.0) <= 0.1
 
 
 def test_ranks_follow_the_mesh():
