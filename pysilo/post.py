@@ -106,10 +106,12 @@ class ConvergenceWatch:
             q = flow_rate(*grain_mass_history(self.case, self.rho_granular), self.phi_rho_s, after=after)
         except (PostError, ValueError, np.linalg.LinAlgError):
             return False
+        # after a spin-up the transient left out is the switch's, not the flow's start
         if after > 0.0:
-            if q.window[1] - q.window[0] < self.min_window_after_spin_up:
-                return False
-        elif q.settled_span < self.min_window:
+            span, needed = q.window[1] - q.window[0], self.min_window_after_spin_up
+        else:
+            span, needed = q.settled_span, self.min_window
+        if span < needed:
             return False
         previous = self.history[-1][1] if self.history else None
         self.history.append((t, q.Q))
@@ -241,10 +243,10 @@ def _overshoot(t: NDArray, mass: NDArray, bin_width: float, settled: float) -> i
     agree. A rate that approaches its plateau from below is left whole: its
     slow rise is what the two halves' difference, Q's uncertainty,
     carries."""
-    edges = np.arange(t[0], t[-1] + 1e-9 * bin_width, bin_width)
-    if len(edges) < 5:
+    bins = _rate_bins(t, mass, bin_width)
+    if bins is None:
         return 0
-    rate = binned_outflow(t, mass, edges, bin_width)
+    edges, rate = bins
     n = len(rate)
     d = int(np.argmin([np.var(rate[k:]) / (n - k) for k in range(n // 2 + 1)]))
     if d == 0:
@@ -256,7 +258,7 @@ def _overshoot(t: NDArray, mass: NDArray, bin_width: float, settled: float) -> i
     # the window starts where the rate has come back within `settled` of the
     # rest's mean: the rule's own cut drifts on a plateau with little noise
     off = np.nonzero(np.abs(rate[:d] - rest) > settled * abs(rest))[0]
-    return int(np.searchsorted(t, edges[off[-1] + 1]))
+    return _samples_to_end_of(t, edges, off[-1])
 
 
 def _switch_transient(t: NDArray, mass: NDArray, bin_width: float, settled: float) -> int:
@@ -268,16 +270,30 @@ def _switch_transient(t: NDArray, mass: NDArray, bin_width: float, settled: floa
     base model's flow, so its rate comes to its own from either side; the
     mean over such a head is too small for the overshoot's test
     (`_overshoot`) to see, while its bias on Q is not."""
-    edges = np.arange(t[0], t[-1] + 1e-9 * bin_width, bin_width)
-    if len(edges) < 5:
+    bins = _rate_bins(t, mass, bin_width)
+    if bins is None:
         return 0
-    rate = binned_outflow(t, mass, edges, bin_width)
+    edges, rate = bins
     half = len(rate) // 2
     rest = rate[half:]
     level = rest.mean()
     band = max(settled * abs(level), 3.0 * rest.std())
     off = np.nonzero(np.abs(rate[:half] - level) > band)[0]
-    return int(np.searchsorted(t, edges[off[-1] + 1])) if len(off) else 0
+    return _samples_to_end_of(t, edges, off[-1]) if len(off) else 0
+
+
+def _rate_bins(t: NDArray, mass: NDArray, bin_width: float) -> tuple[NDArray, NDArray] | None:
+    """A window's bin edges `bin_width` apart and its outflow rate in each,
+    or None for fewer than four bins."""
+    edges = np.arange(t[0], t[-1] + 1e-9 * bin_width, bin_width)
+    if len(edges) < 5:
+        return None
+    return edges, binned_outflow(t, mass, edges, bin_width)
+
+
+def _samples_to_end_of(t: NDArray, edges: NDArray, last_bin: int) -> int:
+    """How many samples lie before the end of bin `last_bin`."""
+    return int(np.searchsorted(t, edges[last_bin + 1]))
 
 
 def _longest_plateau(rate: NDArray, tolerance: float) -> slice:
