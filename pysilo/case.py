@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import shutil
 from pathlib import Path
 
@@ -18,6 +19,11 @@ from .templating import render_case
 CONFIG_NAME = "pysilo.yaml"
 #: Where a case with a spin-up keeps the extension's dictionaries until the switch
 EXTENSION_DIR = ".extension"
+#: Where a case that continues a spin-up run elsewhere (a study's shared
+#: one) records it: its folder, its last time and what it cost
+SHARED_SPIN_UP = "shared_spin_up.json"
+#: A shared spin-up's own record, once it has run to its end (pipeline.run_spin_up)
+SPIN_UP_RECORD = "spin_up.json"
 #: The files that differ between the base model's case and an extension's
 EXTENSION_FILES = (
     "constant/transportProperties",
@@ -99,22 +105,85 @@ def write_case(config: RunConfig, case: Path, force: bool = False, solver: str =
     return case
 
 
+def continue_spin_up(
+    config: RunConfig, case: Path, spin_up: Path, time: str, cost: dict[str, float], force: bool = False
+) -> Path:
+    """`case` for `config`, continuing the spin-up already run to `time` in
+    `spin_up` (a case of spin_up_config(config), whose `cost` is its steps
+    and wall time): its mesh, its fields at `time` and its histories, with
+    the extension switched in. The case then runs on from `time` as a
+    resumed one, as if it had run the spin-up itself.
+
+    An existing case folder is an error unless `force`, which replaces it.
+    """
+    config.validate()
+    spin_up = Path(spin_up)
+    if not config.has_spin_up or config.spin_up_time <= 0:
+        raise ValueError(f"run.spin_up = {config.spin_up!r}: only a fixed spin-up can be continued from {spin_up}")
+    case = fresh_folder(case, force)
+
+    def other_times(folder: str, names: list[str]) -> list[str]:
+        if Path(folder) != spin_up:
+            return []
+        return [n for n in names if _is_time(n) and n not in ("0", time)] + [
+            "results.json",
+            "pictures",
+            CONFIG_NAME,
+            SPIN_UP_RECORD,
+        ]
+
+    shutil.copytree(spin_up, case, ignore=other_times, symlinks=True)
+    layers = ["common", "silo"] + (["silo_insert"] if config.scene.cut else [])
+    extension = case_values(config)
+    extension["write_interval"] = _dividing(config.end_time - config.spin_up_time, extension["write_interval"])
+    render_case(layers, case / EXTENSION_DIR, extension)
+    switch_to_extension(case, time)
+    record = {"folder": str(spin_up.resolve()), "time": float(time), **cost}
+    (case / EXTENSION_DIR / SHARED_SPIN_UP).write_text(json.dumps(record, indent=2))
+    # last: a folder without its configuration is an unfinished copy, which
+    # a study writes again
+    config_module.save(config, case / CONFIG_NAME)
+    return case
+
+
+def shared_spin_up(case: Path) -> dict[str, float] | None:
+    """The record of the shared spin-up `case` continues (continue_spin_up), or None."""
+    path = Path(case) / EXTENSION_DIR / SHARED_SPIN_UP
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def _is_time(name: str) -> bool:
+    try:
+        float(name)
+    except ValueError:
+        return False
+    return True
+
+
 def spin_up_config(config: RunConfig) -> RunConfig:
     """The configuration of `config`'s spin-up: the base model to run.spin_up
     (for "auto", at most to end_time: the run stops it once the rate has
     settled), with the base model's step limits (an extension's own may be
-    smaller)."""
+    smaller) and its numerics wherever `config` keeps its model's defaults
+    (an extension's correctors and flux coupling are not the base model's;
+    the settings a user gave are kept). So the spin-ups of every model of
+    one scene are one run, which a study makes once (pysilo.study)."""
+    own = silo_numerics(config.model)
+    base = silo_numerics("base")
+    defaults = {
+        f.name: getattr(base, f.name)
+        for f in dataclasses.fields(base)
+        if getattr(config.numerics, f.name) == getattr(own, f.name)
+    }
+    step = {"max_co": base.max_co, "max_delta_t": base.max_delta_t}
+    numerics = dataclasses.replace(config.numerics, **(defaults | step))
     return dataclasses.replace(
         config,
         model="base",
         spin_up=0.0,
         continuation=0.0,
         end_time=config.spin_up_time or config.end_time,
-        numerics=dataclasses.replace(
-            config.numerics,
-            max_co=silo_numerics("base").max_co,
-            max_delta_t=silo_numerics("base").max_delta_t,
-        ),
+        numerics=numerics,
     )
 
 

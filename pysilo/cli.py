@@ -119,7 +119,16 @@ def _print_results(folder: Path, results: Results) -> None:
             "mesh.orifice_refinement) bounds it"
         )
     if results.spin_up_end > 0:
-        print(f"  the base model ran to t = {results.spin_up_end:g} before {results.model} took over (run.spin_up)")
+        shared = (
+            f", in a spin-up shared with the study's other cases of this scene ({cost.shared_spin_up_steps} steps, "
+            f"wall time {cost.shared_spin_up_wall_time:.0f} s, not counted above)"
+            if cost and cost.shared_spin_up_steps
+            else ""
+        )
+        print(
+            f"  the base model ran to t = {results.spin_up_end:g} before {results.model} took over "
+            f"(run.spin_up){shared}"
+        )
     print(f"  pictures: {', '.join(str(folder / p) for p in results.pictures)}")
 
 

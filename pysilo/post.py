@@ -441,12 +441,15 @@ def post_process(case: Path, record: RunRecord | None = None) -> Results:
     static = static_fraction(case, config, when)
     pictures = contour_plots(case, config, when, case / "pictures")
     if record is not None:
+        shared = case_module.shared_spin_up(case) or {}
         cost: Cost | None = Cost(
             steps=record.steps,
             wall_time=record.wall_time,
             ranks=record.ranks,
             status=record.status,
             reached_time=record.reached_time,
+            shared_spin_up_steps=int(shared.get("steps", 0)),
+            shared_spin_up_wall_time=float(shared.get("wall_time", 0.0)),
         )
     else:
         cost = results_module.load(case).cost if results_module.has_results(case) else None

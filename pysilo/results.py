@@ -63,6 +63,11 @@ class Cost:
     ranks: int = 1
     status: str = "completed"
     reached_time: float | None = None
+    #: A spin-up that this run continued and that ran once for all the
+    #: cases sharing it (a study's): its steps and wall time, which `steps`
+    #: and `wall_time` leave out (0: none, or the run's own, counted in them)
+    shared_spin_up_steps: int = 0
+    shared_spin_up_wall_time: float = 0.0
 
 
 @dataclass(frozen=True)

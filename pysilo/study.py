@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import hashlib
 import itertools
 import json
 import os
@@ -161,8 +162,59 @@ def shown_columns(table: pd.DataFrame, first: tuple[str, ...] = ("case",), leave
     return [c for c in wanted if c in table.columns]
 
 
-def run_one(spec: CaseSpec, folder: Path, ranks: int = 1) -> dict[str, Any]:
-    """Run (or resume) one case of a study; its outcome is written beside it."""
+@dataclass(frozen=True)
+class SpinUp:
+    """A spin-up that several cases of a study continue: run once, in
+    `folder`; `reason` says why it failed (None: it ran)."""
+
+    folder: str
+    reason: str | None = None
+
+
+def spin_up_key(config: config_module.RunConfig) -> str | None:
+    """The same text for every configuration with the same spin-up
+    (case.spin_up_config: the base model to run.spin_up, whatever the
+    extension); None for a run without a fixed spin-up."""
+    if not config.has_spin_up or config.spin_up_time <= 0:
+        return None
+    spin_up = case_module.spin_up_config(config)
+    mapping = spin_up.to_mapping()
+    mapping["rheology"] = _used_parameters(spin_up.rheology, "base")
+    mapping["run"].pop("stop_tolerance")  # a spin-up runs to its end
+    return json.dumps(mapping, sort_keys=True)
+
+
+def shared_spin_ups(specs: list[CaseSpec], directory: Path) -> dict[str, tuple[Path, list[int]]]:
+    """The spin-ups that two or more of `specs` share: for each, its folder
+    under `directory`/spin-ups and the indices of the cases that continue it."""
+    groups: dict[str, list[int]] = {}
+    for index, spec in enumerate(specs):
+        key = spin_up_key(config_module.from_mapping(spec.config))
+        if key is not None:
+            groups.setdefault(key, []).append(index)
+    shared = {}
+    for key, members in groups.items():
+        if len(members) > 1:
+            name = hashlib.sha1(key.encode()).hexdigest()[:10]
+            shared[key] = (Path(directory).resolve() / "spin-ups" / name, members)
+    return shared
+
+
+def run_shared_spin_up(spec: CaseSpec, folder: Path) -> SpinUp:
+    """Run (or resume, or find done) the spin-up of `spec`'s configuration in
+    `folder`; a failure is recorded in the SpinUp, for its cases to report."""
+    try:
+        pipeline.run_spin_up(config_module.from_mapping(spec.config), folder, progress=False)
+    except KeyboardInterrupt:
+        raise
+    except Exception as exc:
+        return SpinUp(str(folder), f"{type(exc).__name__}: {exc}")
+    return SpinUp(str(folder))
+
+
+def run_one(spec: CaseSpec, folder: Path, ranks: int = 1, spin_up: SpinUp | None = None) -> dict[str, Any]:
+    """Run (or resume) one case of a study, continuing `spin_up` if given;
+    its outcome is written beside it."""
     folder = Path(folder)
     if results_module.has_results(folder):
         return case_row(spec, results_module.load(folder))
@@ -170,6 +222,8 @@ def run_one(spec: CaseSpec, folder: Path, ranks: int = 1) -> dict[str, Any]:
     failed.unlink(missing_ok=True)
     try:
         resume = (folder / case_module.CONFIG_NAME).is_file() and run.has_results(folder)
+        if not resume and spin_up is not None and spin_up.reason is not None:
+            raise RuntimeError(f"its shared spin-up {spin_up.folder} failed: {spin_up.reason}")
         silo = pipeline.run_silo(
             None if resume else config_module.from_mapping(spec.config),
             folder,
@@ -177,6 +231,7 @@ def run_one(spec: CaseSpec, folder: Path, ranks: int = 1) -> dict[str, Any]:
             resume=resume,
             force=not resume,
             progress=False,
+            spin_up_from=None if resume or spin_up is None else Path(spin_up.folder),
         )
         if silo.interrupted:
             raise KeyboardInterrupt
@@ -216,18 +271,35 @@ def run_study(
         )
     )
     folders = [(directory / "cases" / s.id).resolve() for s in specs]
+    # the extensions of one scene share its base-model spin-up, run once;
+    # a spin-up whose cases all have results is not run again
+    spin_ups = {
+        folder: members
+        for folder, members in shared_spin_ups(specs, directory).values()
+        if not all(results_module.has_results(folders[i]) for i in members)
+    }
     if scheduler is not None:
-        _run_on_dask(scheduler, specs, folders, ranks)
+        _run_on_dask(scheduler, specs, folders, ranks, spin_ups)
     else:
         jobs = jobs or max(1, (os.cpu_count() or 1) // ranks)
+        waiting = {i for members in spin_ups.values() for i in members}
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = [pool.submit(run_one, s, f, ranks) for s, f in zip(specs, folders)]
+            # the spin-ups first, so that their cases can start early
+            ups = {pool.submit(run_shared_spin_up, specs[m[0]], f): m for f, m in spin_ups.items()}
+            futures = [
+                pool.submit(run_one, s, f, ranks) for i, (s, f) in enumerate(zip(specs, folders)) if i not in waiting
+            ]
+            for up in as_completed(ups):
+                spin_up = up.result()
+                futures += [pool.submit(run_one, specs[i], folders[i], ranks, spin_up) for i in ups[up]]
             for future in as_completed(futures):
                 future.result()
     return write_table(study, directory)
 
 
-def _run_on_dask(scheduler: Any, specs: list[CaseSpec], folders: list[Path], ranks: int) -> None:
+def _run_on_dask(
+    scheduler: Any, specs: list[CaseSpec], folders: list[Path], ranks: int, spin_ups: Mapping[Path, list[int]]
+) -> None:
     from dask.distributed import Client
 
     if isinstance(scheduler, Client):
@@ -235,8 +307,16 @@ def _run_on_dask(scheduler: Any, specs: list[CaseSpec], folders: list[Path], ran
     else:
         client, own = Client(scheduler), True
     try:
-        # a case holds its cores for the whole run: one task per worker thread
-        futures = client.map(run_one, specs, folders, [ranks] * len(specs), pure=False)
+        # a case holds its cores for the whole run: one task per worker thread;
+        # a case that continues a shared spin-up waits for it (dask passes it on)
+        after: dict[int, Any] = {}
+        for folder, members in spin_ups.items():
+            up = client.submit(run_shared_spin_up, specs[members[0]], folder, pure=False)
+            after.update(dict.fromkeys(members, up))
+        futures = [
+            client.submit(run_one, spec, folder, ranks, after.get(i), pure=False)
+            for i, (spec, folder) in enumerate(zip(specs, folders))
+        ]
         client.gather(futures)
     finally:
         if own:
@@ -284,6 +364,9 @@ def case_row(spec: CaseSpec, results: Results) -> dict[str, Any]:
         "static_time": s.time,
         "wall_time": cost.wall_time if cost else None,
         "steps": cost.steps if cost else None,
+        # a spin-up the case shares with others, counted once in the study
+        "shared_spin_up_wall_time": cost.shared_spin_up_wall_time if cost else None,
+        "shared_spin_up_steps": cost.shared_spin_up_steps if cost else None,
         "cells": results.cells,
         "cells_across": config.mesh.cells_across,
         # measured by benchmarks/speed_vs_error.py; empty where not measured

@@ -95,6 +95,10 @@ def test_a_spin_up_runs_at_the_base_models_step():
     assert (spin_up.model, spin_up.end_time, spin_up.spin_up) == ("base", 15.0, 0.0)
     assert (spin_up.numerics.max_co, spin_up.numerics.max_delta_t) == (0.5, 0.02)
     assert (extension.numerics.max_co, extension.numerics.max_delta_t) == (0.04, 0.01)
+    # the base model's correctors and flux coupling too, unless the user set them
+    assert spin_up.numerics == config.from_mapping({}).numerics
+    own = config.from_mapping({"run": {"model": "nonlocal", "spin_up": 15.0}, "numerics": {"n_correctors": 4}})
+    assert case.spin_up_config(own).numerics.n_correctors == 4
 
 
 def test_each_model_brings_its_own_numerics():

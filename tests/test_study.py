@@ -377,3 +377,46 @@ def test_signed_mesh_error_and_reference_are_looked_up(tmp_path):
     old = tmp_path / "old.csv"
     old.write_text("shape,model,cells_across,orifice_refinement,half,end_time,Q,Q_error,reference\n")
     assert mesh_error("none", "base", 128, 2, path=old) is None
+
+
+def test_extensions_of_one_scene_share_one_spin_up(tmp_path, foam_env):
+    """The spin-up is run once for the cases of a scene, and a case that
+    continues it gives the Q and the steps of the same case run on its own."""
+    from pysilo import config, pipeline, results
+
+    base = {**SMALL, "insert": {"top": 35.0, "shape": "diamond"}}
+    base["run"] = {"end_time": 12.0, "spin_up": 3.0, "stop_tolerance": 0, "model": "dilatancy"}
+    # the relaxation strain is the dilatancy's alone: one spin-up for both
+    study = study_module.Study("shared", base, {"rheology.relaxation_strain": [0.5, 1.0]})
+    table = study_module.run_study(study, tmp_path / "sweep", jobs=2)
+    assert list(table.status) == ["completed", "completed"]
+    (spin_up,) = (tmp_path / "sweep" / "spin-ups").iterdir()
+    done = pipeline.finished_spin_up(spin_up)
+    assert done["time_name"] == "3" and done["steps"] > 50
+    assert (table.shared_spin_up_steps == done["steps"]).all()
+    spec = study.cases()[0]
+    alone = pipeline.run_silo(config.from_mapping(spec.config), tmp_path / "alone", progress=False).results
+    shared = results.load(tmp_path / "sweep" / "cases" / spec.id)
+    assert shared.flow_rate.Q == pytest.approx(alone.flow_rate.Q, rel=1e-9)
+    assert shared.cost.steps + done["steps"] == alone.cost.steps
+    assert alone.cost.shared_spin_up_steps == 0
+    # the second case is another material after the same start
+    assert table.Q.iloc[1] != pytest.approx(table.Q.iloc[0], rel=1e-3)
+
+
+def test_the_models_of_a_scene_have_one_spin_up():
+    def key(**run):
+        data = {"run": {"spin_up": 15.0, **run}}
+        return study_module.spin_up_key(config.from_mapping(data))
+
+    from pysilo import config
+
+    # the spin-up is the base model's with its own numerics, whatever the
+    # extension's step, correctors and flux coupling
+    assert key(model="dilatancy") == key(model="nonlocal") == key(model="both", stop_tolerance=0.002)
+    assert key(model="nonlocal") != key(model="nonlocal", spin_up=10.0)
+    with_own_correctors = config.from_mapping(
+        {"run": {"model": "nonlocal", "spin_up": 15.0}, "numerics": {"n_correctors": 4}}
+    )
+    assert study_module.spin_up_key(with_own_correctors) != key(model="nonlocal")
+    assert key(model="base") is None and key(model="nonlocal", spin_up="auto") is None
