@@ -201,7 +201,17 @@ def _study(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     table = study_module.run_study(study, directory, jobs=args.jobs, ranks=args.np, scheduler=args.scheduler)
     wall = time.perf_counter() - start
-    shown = study_module.shown_columns(table, leave_out=("steps", "cells_across", "Q_mesh_error", "Q_dt_error"))
+    shown = study_module.shown_columns(
+        table,
+        leave_out=(
+            "steps",
+            "shared_spin_up_wall_time",
+            "shared_spin_up_steps",
+            "cells_across",
+            "Q_mesh_error",
+            "Q_dt_error",
+        ),
+    )
     print(table[shown].to_string(index=False))
     failed = int((table["status"] != "completed").sum())
     print(

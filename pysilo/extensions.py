@@ -83,6 +83,13 @@ def _percent(value: float) -> str:
     return "" if value is None or not np.isfinite(value) else f"{100 * value:+.2f}%"
 
 
+def _shared(row: pd.Series, cost: str, unit: str = "") -> str:
+    """` + N shared`: the part of a case's cost in a spin-up it shared with
+    other cases (run once for all of them), or nothing."""
+    shared = row.get(f"shared_spin_up_{cost}")
+    return f" + {shared:.0f}{unit} shared" if shared is not None and pd.notna(shared) and shared > 0 else ""
+
+
 def markdown(done: pd.DataFrame, per_case: pd.DataFrame, summary: pd.DataFrame, keys: list[str]) -> str:
     """The cases, the ratios and their spread as Markdown tables, for docs/."""
     lines = [
@@ -97,7 +104,8 @@ def markdown(done: pd.DataFrame, per_case: pd.DataFrame, summary: pd.DataFrame, 
             + f" | {row.model} | {row.Q:.3f} | {row.Q_uncertainty:.3f}"
             + f" | {_percent(row.get('Q_dt_error'))} | {_percent(row.get('Q_mesh_error'))}"
             + f" | {row.static_fraction:.4f} | {row.static_above_insert:.4f} | {row.static_rest:.4f}"
-            + f" | {row.wall_time:.0f} s | {row.steps:.0f} | {row.cells:.0f} |"
+            + f" | {row.wall_time:.0f} s{_shared(row, 'wall_time', ' s')} | {row.steps:.0f}{_shared(row, 'steps')}"
+            + f" | {row.cells:.0f} |"
         )
     lines += [
         "",

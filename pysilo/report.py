@@ -242,7 +242,9 @@ def _table_html(table: pd.DataFrame, first: tuple[str, ...]) -> str:
     columns = shown_columns(table, first=first)
     body = table[columns].to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="")
     return (
-        "<h2>Cases</h2><p>Cost: wall time (s), time steps and cells of each run. "
+        "<h2>Cases</h2><p>Cost: wall time (s), time steps and cells of each run; shared_spin_up_wall_time "
+        "and shared_spin_up_steps are those of a base-model spin-up that the case continued and that "
+        "ran once for all the cases of its scene, not counted in its own. "
         "Error: Q_uncertainty is the fit's; Q_mesh_error is Q's relative distance from the "
         "extrapolated answer at the resolution used, as benchmarks/speed_vs_error.py measured "
         "it (docs/speed-vs-error.md; at the ladder's step of 0.02, so it leaves out the time-step "

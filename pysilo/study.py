@@ -148,6 +148,8 @@ RESULT_COLUMNS = (
     "static_rest",
     "wall_time",
     "steps",
+    "shared_spin_up_wall_time",
+    "shared_spin_up_steps",
     "cells",
     "cells_across",
     "Q_mesh_error",

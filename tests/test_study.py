@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from pysilo import case as case_module
 from pysilo import study as study_module
 from pysilo.config import ConfigError
 from pysilo.validation import NARROW_SILO
@@ -119,13 +120,20 @@ def test_sweep_on_a_dask_cluster(tmp_path, foam_env):
     from dask.distributed import LocalCluster
 
     path = tmp_path / "dask.yaml"
-    path.write_text(yaml.safe_dump({"name": "dask", "base": SMALL, "cases": CASES[:2]}))
+    # and two extensions that continue one spin-up, too short for a Q
+    short = {"run.model": "dilatancy", "run.spin_up": 1.0, "run.end_time": 1.5}
+    cases = [*CASES[:2], {**short, "rheology.relaxation_strain": 0.5}, {**short, "rheology.relaxation_strain": 1.0}]
+    path.write_text(yaml.safe_dump({"name": "dask", "base": SMALL, "cases": cases}))
     study = study_module.load_study(str(path))
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True) as cluster:
         address = cluster.scheduler_address
         table = study_module.run_study(study, tmp_path / "on-dask", scheduler=address)
-    assert list(table.status) == ["completed", "completed"]
-    assert (table.Q > 0).all()
+    assert list(table.status) == ["completed", "completed", "failed", "failed"]
+    assert (table.Q.iloc[:2] > 0).all() and table.reason.iloc[2:].str.contains("steady window").all()
+    (spin_up,) = (tmp_path / "on-dask" / "spin-ups").iterdir()
+    for spec in study.cases()[2:]:
+        continued = case_module.shared_spin_up(tmp_path / "on-dask" / "cases" / spec.id)
+        assert continued["folder"] == str(spin_up) and continued["time"] == 1.0
 
 
 def completed_row(**values) -> dict:
@@ -420,3 +428,13 @@ def test_the_models_of_a_scene_have_one_spin_up():
     )
     assert study_module.spin_up_key(with_own_correctors) != key(model="nonlocal")
     assert key(model="base") is None and key(model="nonlocal", spin_up="auto") is None
+
+
+def test_a_failed_shared_spin_up_fails_its_cases_with_its_reason(tmp_path):
+    spec = study_module.CaseSpec("model-nonlocal", {"run.model": "nonlocal"}, {"run": {"model": "nonlocal"}})
+    # run.spin_up auto is the run's own affair: there is no fixed spin-up to share
+    spin_up = study_module.run_shared_spin_up(spec, tmp_path / "spin-up")
+    assert "run.spin_up = 'auto'" in spin_up.reason
+    row = study_module.run_one(spec, tmp_path / "case", spin_up=spin_up)
+    assert row["status"] == "failed" and "its shared spin-up" in row["reason"] and "'auto'" in row["reason"]
+    assert "'auto'" in (tmp_path / "case" / "failed.json").read_text()
