@@ -122,17 +122,15 @@ def continue_spin_up(
         raise ValueError(f"run.spin_up = {config.spin_up!r}: only a fixed spin-up can be continued from {spin_up}")
     case = fresh_folder(case, force)
 
-    def other_times(folder: str, names: list[str]) -> list[str]:
-        if Path(folder) != spin_up:
+    def not_continued(folder: str, names: list[str]) -> list[str]:
+        """What the case does not take from the spin-up's top folder: its
+        other times, a parallel run's decomposition, its own records."""
+        if Path(folder).resolve() != spin_up.resolve():
             return []
-        return [n for n in names if _is_time(n) and n not in ("0", time)] + [
-            "results.json",
-            "pictures",
-            CONFIG_NAME,
-            SPIN_UP_RECORD,
-        ]
+        left = [n for n in names if (_is_time(n) and n not in ("0", time)) or n.startswith("processor")]
+        return left + ["results.json", "pictures", CONFIG_NAME, SPIN_UP_RECORD]
 
-    shutil.copytree(spin_up, case, ignore=other_times, symlinks=True)
+    shutil.copytree(spin_up, case, ignore=not_continued, symlinks=True)
     layers = ["common", "silo"] + (["silo_insert"] if config.scene.cut else [])
     extension = case_values(config)
     extension["write_interval"] = _dividing(config.end_time - config.spin_up_time, extension["write_interval"])
