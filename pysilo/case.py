@@ -12,6 +12,7 @@ from foamlib import FoamFile
 from . import config as config_module
 from . import foam
 from .config import RunConfig
+from .fields import times
 from .mesh import MeshQuality, check, mesh_values, refuse_unusable_mesh, write_surfaces
 from .numerics import Output, silo_numerics, transport_values
 from .templating import render_case
@@ -121,13 +122,14 @@ def continue_spin_up(
     if not config.has_spin_up or config.spin_up_time <= 0:
         raise ValueError(f"run.spin_up = {config.spin_up!r}: only a fixed spin-up can be continued from {spin_up}")
     case = fresh_folder(case, force)
+    others = set(times(spin_up)) - {"0", time}
 
     def not_continued(folder: str, names: list[str]) -> list[str]:
         """What the case does not take from the spin-up's top folder: its
         other times, a parallel run's decomposition, its own records."""
         if Path(folder).resolve() != spin_up.resolve():
             return []
-        left = [n for n in names if (_is_time(n) and n not in ("0", time)) or n.startswith("processor")]
+        left = [n for n in names if (n in others) or n.startswith("processor")]
         return left + ["results.json", "pictures", CONFIG_NAME, SPIN_UP_RECORD]
 
     shutil.copytree(spin_up, case, ignore=not_continued, symlinks=True)
@@ -148,14 +150,6 @@ def shared_spin_up(case: Path) -> dict[str, float] | None:
     """The record of the shared spin-up `case` continues (continue_spin_up), or None."""
     path = Path(case) / EXTENSION_DIR / SHARED_SPIN_UP
     return json.loads(path.read_text()) if path.is_file() else None
-
-
-def _is_time(name: str) -> bool:
-    try:
-        float(name)
-    except ValueError:
-        return False
-    return True
 
 
 def spin_up_config(config: RunConfig) -> RunConfig:
