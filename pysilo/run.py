@@ -175,7 +175,8 @@ def run_case(
                     bar.update(reached)
                     if stop_when is not None and stop_when(reached):
                         status = "converged"
-                        _write_and_stop(proc, log, case)
+                        more = _write_and_stop(proc, log, case)
+                        steps, reached = steps + len(more), max([reached, *more])
                         break
                 if "FOAM FATAL" in line:
                     fatal.append(line)
@@ -190,7 +191,8 @@ def run_case(
                     raise KeyboardInterrupt
         except KeyboardInterrupt:
             status = "interrupted"
-            _write_and_stop(proc, log, case)
+            more = _write_and_stop(proc, log, case)
+            steps, reached = steps + len(more), max([reached, *more])
         finally:
             if proc.poll() is None and status not in ("interrupted", "converged"):
                 # an error of our own mid-run: the solver must not be left
@@ -427,18 +429,24 @@ class _HangGuard:
         self._thread.join()
 
 
-def _write_and_stop(proc: subprocess.Popen, log, case: Path) -> None:
-    """Make the solver write its time at its next step and stop."""
+def _write_and_stop(proc: subprocess.Popen, log, case: Path) -> list[float]:
+    """Make the solver write its time at its next step and stop; the times
+    of the steps it still made (those of its output not read yet among
+    them), the last of which it wrote."""
     if STOP_FILE in (Path(case) / "system" / "controlDict").read_text():
         (Path(case) / STOP_FILE).touch()
     else:  # a case rendered before the stop file: its controlDict sets the signal
         _signal(proc, signal.SIGUSR1)
+    more = []
     try:
         for line in proc.stdout:  # let it write and stop
             log.write(line)
+            if line.startswith("Time = "):
+                more.append(float(line.split()[2]))
         proc.wait(timeout=120)
     except subprocess.TimeoutExpired:
         _signal(proc, signal.SIGKILL)
+    return more
 
 
 def _signal(proc: subprocess.Popen, sig: int) -> None:

@@ -60,7 +60,8 @@ def test_interrupted_run_resumes(tmp_path, foam_env):
         run.run_case(folder, progress=False)
     second = run.run_case(folder, progress=False, resume=True)
     assert second.status == "completed"
-    assert second.start_time == pytest.approx(first.reached_time, abs=0.05)
+    # the record counts the steps the solver made after the interruption too
+    assert second.start_time == pytest.approx(first.reached_time, abs=1e-6)
     t, mass = post.grain_mass_history(folder, 0.6)
     assert t[-1] == pytest.approx(30.0)
     assert np.all(np.diff(t) > 0)  # no duplicated or lost samples
