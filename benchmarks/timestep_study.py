@@ -26,7 +26,8 @@ Variants (--variants):
                                outer correctors
   nonlocal-outer2, -outer3     the nonlocal model's defaults with 2 or 3 outer
                                correctors; nonlocal-outer3-corr1: 3 outer
-                               correctors of one pressure corrector each
+                               correctors of one pressure corrector each;
+                               nonlocal-ncorr2: 2 pressure correctors
 
 Each (variant, resolution, max dt) is one run of the reference silo (or the
 narrow one). Per variant and resolution the table gives Q, its fit
@@ -127,6 +128,7 @@ MODEL_COUPLINGS = {
     "nonlocal-outer2": {"n_outer_correctors": 2},
     "nonlocal-outer3": {"n_outer_correctors": 3},
     "nonlocal-outer3-corr1": {"n_outer_correctors": 3, "n_correctors": 1},
+    "nonlocal-ncorr2": {"n_correctors": 2},
 }
 MODEL_VARIANTS.update(dict.fromkeys(MODEL_COUPLINGS, "nonlocal"))
 VARIANTS.update(
@@ -168,6 +170,7 @@ DESCRIPTIONS = {
     "nonlocal-outer2": "the nonlocal model's defaults with 2 outer correctors (the fluidity solved in each)",
     "nonlocal-outer3": "the nonlocal model's defaults with 3 outer correctors",
     "nonlocal-outer3-corr1": "the nonlocal model's defaults with 3 outer correctors of one pressure corrector each",
+    "nonlocal-ncorr2": "the nonlocal model's defaults with 2 pressure correctors instead of 3",
     "nonlocal-tight": f"the nonlocal model with the tight linear solvers ({_TIGHT_TEXT}) and OpenFOAM's "
     "ddtCorr coefficient, after a base spin-up to t = 15",
 }
