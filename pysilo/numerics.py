@@ -117,8 +117,9 @@ SILO_NUMERICS = Numerics(
 #: (docs/nonlocal.md, "Why a larger step fails")
 NONLOCAL_MAX_CO = 0.04
 NONLOCAL_MAX_DELTA_T = 0.01
-#: The nonlocal models keep three pressure correctors: with two their Q
-#: moves by -0.4% (the default diamond), as much as their step's error
+#: The nonlocal models keep three pressure correctors: with two their
+#: default step is unstable on 128 uniform (Q 5.9% low, the outflow
+#: oscillating by 2.5%; docs/cost.md, "The linear solvers' settings")
 NONLOCAL_N_CORRECTORS = 3
 #: The nonlocal models' ddtCorr coupling coefficient (Numerics.ddt_phi_coeff).
 #: With OpenFOAM's own, on 128 uniform below the step's stability limit, Q
