@@ -186,7 +186,7 @@ def spin_up_key(config: config_module.RunConfig) -> str | None:
     return json.dumps(mapping, sort_keys=True)
 
 
-def shared_spin_ups(specs: list[CaseSpec], directory: Path) -> dict[str, tuple[Path, list[int]]]:
+def shared_spin_ups(specs: list[CaseSpec], directory: Path) -> dict[Path, list[int]]:
     """The spin-ups that two or more of `specs` share: for each, its folder
     under `directory`/spin-ups and the indices of the cases that continue it."""
     groups: dict[str, list[int]] = {}
@@ -194,12 +194,12 @@ def shared_spin_ups(specs: list[CaseSpec], directory: Path) -> dict[str, tuple[P
         key = spin_up_key(config_module.from_mapping(spec.config))
         if key is not None:
             groups.setdefault(key, []).append(index)
-    shared = {}
-    for key, members in groups.items():
-        if len(members) > 1:
-            name = hashlib.sha1(key.encode()).hexdigest()[:10]
-            shared[key] = (Path(directory).resolve() / "spin-ups" / name, members)
-    return shared
+    spin_ups = Path(directory).resolve() / "spin-ups"
+    return {
+        spin_ups / hashlib.sha1(key.encode()).hexdigest()[:10]: members
+        for key, members in groups.items()
+        if len(members) > 1
+    }
 
 
 def run_shared_spin_up(spec: CaseSpec, folder: Path) -> SpinUp:
@@ -277,7 +277,7 @@ def run_study(
     # a spin-up whose cases all have results is not run again
     spin_ups = {
         folder: members
-        for folder, members in shared_spin_ups(specs, directory).values()
+        for folder, members in shared_spin_ups(specs, directory).items()
         if not all(results_module.has_results(folders[i]) for i in members)
     }
     if scheduler is not None:
