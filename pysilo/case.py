@@ -81,7 +81,7 @@ def write_case(config: RunConfig, case: Path, force: bool = False, solver: str =
     """
     config.validate()
     case = fresh_folder(case, force)
-    layers = ["common", "silo"] + (["silo_insert"] if config.scene.cut else [])
+    layers = _layers(config)
     if config.has_spin_up:
         # the spin-up's case is the base model's, to spin_up; the extension's
         # dictionaries wait in EXTENSION_DIR for switch_to_extension
@@ -93,17 +93,28 @@ def write_case(config: RunConfig, case: Path, force: bool = False, solver: str =
         values = case_values(config, solver)
     render_case(layers, case, values)
     if config.has_spin_up:
-        extension = case_values(config, solver)
-        if config.spin_up_time > 0:
-            # written from spin_up on, so that end_time is a written time too
-            extension["write_interval"] = _dividing(config.end_time - config.spin_up_time, extension["write_interval"])
-        render_case(layers, case / EXTENSION_DIR, extension)
+        _render_extension(config, case, solver)
     write_surfaces(config.scene, case / "constant" / "triSurface", float(values["thickness"]))
     config_module.save(config, case / CONFIG_NAME)
     (case / "case.foam").touch()
     prepare(case)
     refuse_unusable_mesh(case, config.scene, config.mesh)
     return case
+
+
+def _layers(config: RunConfig) -> list[str]:
+    """The template layers of `config`'s case."""
+    return ["common", "silo"] + (["silo_insert"] if config.scene.cut else [])
+
+
+def _render_extension(config: RunConfig, case: Path, solver: str = "granularInterFoam") -> None:
+    """The extension's dictionaries of a case with a spin-up, into
+    EXTENSION_DIR until switch_to_extension."""
+    extension = case_values(config, solver)
+    if config.spin_up_time > 0:
+        # written from spin_up on, so that end_time is a written time too
+        extension["write_interval"] = _dividing(config.end_time - config.spin_up_time, extension["write_interval"])
+    render_case(_layers(config), case / EXTENSION_DIR, extension)
 
 
 def continue_spin_up(
@@ -119,7 +130,7 @@ def continue_spin_up(
     """
     config.validate()
     spin_up = Path(spin_up)
-    if not config.has_spin_up or config.spin_up_time <= 0:
+    if config.spin_up_time <= 0:  # base, "auto", or none
         raise ValueError(f"run.spin_up = {config.spin_up!r}: only a fixed spin-up can be continued from {spin_up}")
     case = fresh_folder(case, force)
     others = set(times(spin_up)) - {"0", time}
@@ -133,10 +144,7 @@ def continue_spin_up(
         return left + ["results.json", "pictures", CONFIG_NAME, SPIN_UP_RECORD]
 
     shutil.copytree(spin_up, case, ignore=not_continued, symlinks=True)
-    layers = ["common", "silo"] + (["silo_insert"] if config.scene.cut else [])
-    extension = case_values(config)
-    extension["write_interval"] = _dividing(config.end_time - config.spin_up_time, extension["write_interval"])
-    render_case(layers, case / EXTENSION_DIR, extension)
+    _render_extension(config, case)
     switch_to_extension(case, time)
     record = {"folder": str(spin_up.resolve()), "time": float(time), **cost}
     (case / EXTENSION_DIR / SHARED_SPIN_UP).write_text(json.dumps(record, indent=2))

@@ -94,7 +94,7 @@ def run_spin_up(config: RunConfig, folder: Path | str, *, ranks: int = 1, progre
     done = finished_spin_up(folder)
     if done is not None:
         return done
-    if not config.has_spin_up or config.spin_up_time <= 0:
+    if config.spin_up_time <= 0:  # base, "auto", or none
         raise ConfigError(f"run.spin_up = {config.spin_up!r}: a shared spin-up needs a fixed time > 0")
     resume = (folder / case_module.CONFIG_NAME).is_file() and run.has_results(folder)
     if not resume:

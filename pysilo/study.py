@@ -177,7 +177,7 @@ def spin_up_key(config: config_module.RunConfig) -> str | None:
     """The same text for every configuration with the same spin-up
     (case.spin_up_config: the base model to run.spin_up, whatever the
     extension); None for a run without a fixed spin-up."""
-    if not config.has_spin_up or config.spin_up_time <= 0:
+    if config.spin_up_time <= 0:  # base, "auto", or none
         return None
     spin_up = case_module.spin_up_config(config)
     mapping = spin_up.to_mapping()
