@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -21,3 +22,21 @@ def case_dir(tmp_path: Path, foam_env: foam.FoamEnvironment) -> Path:
     """A fresh, empty case folder (HOME and TMPDIR kept inside the test's tmp)."""
     os.environ.setdefault("TMPDIR", str(tmp_path))
     return tmp_path / "case"
+
+
+@pytest.fixture
+def interrupt_at() -> Callable[[float], Callable[[float], bool]]:
+    """interrupt_at(t): a `stop_when` for run.run_case that interrupts the run
+    as Ctrl-C would once the solver reaches simulated time t. A wall-clock
+    interruption (`stop_after`) lands anywhere on a fast machine, even after
+    the end."""
+
+    def at(time: float) -> Callable[[float], bool]:
+        def stop(reached: float) -> bool:
+            if reached >= time:
+                raise KeyboardInterrupt
+            return False
+
+        return stop
+
+    return at

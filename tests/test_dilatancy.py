@@ -192,7 +192,7 @@ def _narrow_from_rest(end_time: float) -> dict:
     }
 
 
-def test_interrupted_dilatant_run_resumes_where_it_stopped(tmp_path, foam_env):
+def test_interrupted_dilatant_run_resumes_where_it_stopped(tmp_path, foam_env, interrupt_at):
     # A resumed run starts from the last written time: its grains' dilated
     # density, and the flux whose divergence is the dilatation, must carry
     # over, or the restart's first step jolts the flow (its rate was 12% off
@@ -201,7 +201,7 @@ def test_interrupted_dilatant_run_resumes_where_it_stopped(tmp_path, foam_env):
     straight = case.write_case(config.from_mapping(settings), tmp_path / "straight")
     assert run.run_case(straight, progress=False).status == "completed"
     resumed = case.write_case(config.from_mapping(settings), tmp_path / "resumed")
-    first = run.run_case(resumed, progress=False, stop_after=2.0)
+    first = run.run_case(resumed, progress=False, stop_when=interrupt_at(4.0))
     assert first.status == "interrupted"
     second = run.run_case(resumed, progress=False, resume=True)
     assert second.status == "completed" and 0 < second.start_time < 12.0

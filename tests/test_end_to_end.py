@@ -51,11 +51,11 @@ def test_two_shapes_end_to_end(tmp_path, foam_env, shape):
     print(f"{shape}: Q = {q.Q:.3f} +- {q.uncertainty:.3f}, static {s.total:.3f}")
 
 
-def test_interrupted_run_resumes(tmp_path, foam_env):
+def test_interrupted_run_resumes(tmp_path, foam_env, interrupt_at):
     folder = case.write_case(small("diamond", UNIFORM), tmp_path / "resumed")
-    first = run.run_case(folder, progress=False, stop_after=4.0)
+    first = run.run_case(folder, progress=False, stop_when=interrupt_at(10.0))
     assert first.status == "interrupted"
-    assert 0 < first.reached_time < 30.0
+    assert 10.0 <= first.reached_time < 10.1
     with pytest.raises(FileExistsError, match="--resume"):
         run.run_case(folder, progress=False)
     second = run.run_case(folder, progress=False, resume=True)
