@@ -114,12 +114,14 @@ def run_case(
     stop_when: Callable[[float], bool] | None = None,
 ) -> RunRecord:
     """Run `solver` in `case` to its endTime; `stop_after` (wall seconds)
-    interrupts it as Ctrl-C would (for tests and time-boxed runs); `limits`
-    are the divergence watch's (default: limits_for(case)).
+    interrupts it as Ctrl-C would (a time-boxed run); `limits` are the
+    divergence watch's (default: limits_for(case)).
 
     `stop_when(t)` is asked at every time step; when it answers True the
     solver writes its current time and stops, and the run counts as
-    'converged' (post.ConvergenceWatch stops once Q has converged)."""
+    'converged' (post.ConvergenceWatch stops once Q has converged). A
+    KeyboardInterrupt raised by it interrupts the run as Ctrl-C would (the
+    tests' interruption at a simulated time)."""
     case = Path(case)
     if not isinstance(ranks, int) or ranks < 1:
         raise ValueError(f"ranks = {ranks!r} must be a whole number >= 1")
