@@ -30,23 +30,26 @@ import numpy as np
 from foamlib import FoamFile
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
-from pysilo import validation  # noqa: E402
+# noqa: E402
+import solver_cases  # noqa: E402
+
 from pysilo.fields import latest_time, read_field  # noqa: E402
 from pysilo.numerics import silo_numerics  # noqa: E402
 
-NARROW = dict(validation.NARROW_SILO, cells_across=40)
+NARROW = dict(solver_cases.NARROW_SILO, cells_across=40)
 NUMERICS = silo_numerics("dilatancy")
 
 
-def discharge(case: Path, fill: float, end: float) -> validation.SiloBoxResult | None:
+def discharge(case: Path, fill: float, end: float) -> solver_cases.SiloBoxResult | None:
     """Runs the narrow silo unless `case` already holds its end time."""
     if (case / f"{end:g}").is_dir():
         return None
     if case.exists():
         shutil.rmtree(case)
     settings = dict(NARROW, fill_height=fill)
-    return validation.silo_box(case, **settings, end_time=end, model="dilatancy", numerics=NUMERICS)
+    return solver_cases.silo_box(case, **settings, end_time=end, model="dilatancy", numerics=NUMERICS)
 
 
 def bounds_added(case: Path) -> tuple[float, int]:
@@ -56,8 +59,8 @@ def bounds_added(case: Path) -> tuple[float, int]:
 
 
 def mass_balance(case: Path) -> None:
-    mass = validation.function_object_table(case, "grainMass")
-    flow = validation.function_object_table(case, "outflow")
+    mass = solver_cases.function_object_table(case, "grainMass")
+    flow = solver_cases.function_object_table(case, "outflow")
     t, m = mass[:, 0], mass[:, 1]
     out = np.sum(np.interp(t, flow[:, 0], flow[:, 1])[1:] * np.diff(t))
     lost = m[0] - m[-1]
@@ -122,7 +125,7 @@ def alternation(source: Path, time: str, steps: int, work: Path, variant: list[V
         apply(work)
     dt = float(FoamFile(work / "system" / "controlDict")["maxDeltaT"])
     control["endTime"] = float(time) + steps * dt * 1.001
-    validation.solve(work)
+    solver_cases.solve(work)
     times = sorted((d.name for d in work.iterdir() if d.name.replace(".", "").isdigit()), key=float)[-5:]
     p = np.array([read_field(work, "p", t) for t in times])
     bulk = read_field(work, "alpha.granular", times[-1]) >= 0.5

@@ -37,7 +37,8 @@ from pysilo.converged import extrapolate  # noqa: E402
 
 #: Scene name -> (configuration sections, role[, finest edge level]); every
 #: scene is symmetric about its axis and runs as a half domain (the
-#: cylinder as its wedge)
+#: cylinder as its wedge). Role "fit": the base error model's data;
+#: "held-out": its check; "dilatancy": the dilatancy model's own ladder
 SCENES: dict[str, tuple] = {
     "reference": ({"insert": {"shape": "none"}}, "fit"),
     "orifice-18.75": ({"insert": {"shape": "none"}, "silo": {"orifice": 18.75}}, "fit"),
@@ -51,6 +52,12 @@ SCENES: dict[str, tuple] = {
         {"insert": {"shape": "none"}, "silo": {"hopper_angle": 70, "orifice": 14.0625}},
         "held-out",
     ),
+    # after the base model's spin-up (to about t = 15) the dilatancy's rate
+    # falls to its own over a few units of time: a later window, a longer run
+    "reference-dilatancy": (
+        {"insert": {"shape": "none"}, "run": {"model": "dilatancy", "end_time": 40.0}},
+        "dilatancy",
+    ),
 }
 
 EDGE_LEVELS = (0, 1, 2)
@@ -58,6 +65,8 @@ EDGE_LEVELS = (0, 1, 2)
 #: the hoppers the rate still rises by 3% to 6% over a run to t = 30, so
 #: each run's own window would compare different times of the discharge
 WINDOW = (15.0, 30.0)
+#: The dilatancy's window, after its fall from the base model's rate
+DILATANCY_WINDOW = (25.0, 40.0)
 EDGE_MAX_CO = mesh_error.EDGE_FAMILY_MAX_CO
 
 
@@ -93,19 +102,19 @@ def _rung_row(rung: Rung) -> dict | None:
             return None
         data = {key: value for key, value in rung.sections.items()}
         data["mesh"] = {"edge_refinement": rung.edges, "half": True}
-        data["run"] = {"end_time": rung.end_time}
-        if rung.edges:
-            data["numerics"] = {"max_co": EDGE_MAX_CO}
+        data["run"] = {"end_time": rung.end_time, **rung.sections.get("run", {})}
         case.write_case(config.from_mapping(data), folder, force=True)
         post.post_process(folder, run.run_configured(folder, progress=False))
     configured = config.load(folder / "pysilo.yaml")
     results = results_module.load(folder)
     t, mass = post.whole_silo_mass(folder, configured)
     bulk = configured.rheology.phi_max * configured.rheology.rho_s
-    at = np.interp(WINDOW, t, mass)
-    q_window = float(at[0] - at[1]) / (WINDOW[1] - WINDOW[0]) / bulk
+    window = WINDOW if configured.model == "base" else DILATANCY_WINDOW
+    at = np.interp(window, t, mass)
+    q_window = float(at[0] - at[1]) / (window[1] - window[0]) / bulk
     return {
         "scene": rung.scene,
+        "model": configured.model,
         "edge_refinement": rung.edges,
         "edge_ratio": mesh_error.edge_ratio(configured.scene, configured.mesh),
         "geometry": configured.scene.silo.geometry,
@@ -160,7 +169,8 @@ def main() -> int:
     summaries = []
     levels = {name: group.set_index("edge_refinement").Q_window for name, group in table.groupby("scene")}
     three = {name: richardson(q[0], q[1], q[2]) for name, q in levels.items() if set(EDGE_LEVELS) <= set(q.index)}
-    orders = [fit[1] for fit in three.values() if fit is not None]
+    # the base model's orders: the median a two-level base scene is extrapolated at
+    orders = [fit[1] for name, fit in three.items() if fit is not None and SCENES[name][1] != "dilatancy"]
     for name, group in table.groupby("scene", sort=False):
         q = levels[name]
         if three.get(name) is not None:

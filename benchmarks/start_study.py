@@ -23,15 +23,17 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import record  # noqa: E402
+import solver_cases  # noqa: E402
 
-from pysilo import case, config, post, run, validation  # noqa: E402
+from pysilo import case, config, post, run  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
 
 SILOS = {
-    "narrow": {"silo": dict(validation.NARROW_SILO), "mesh": {"cells_across": 40, "orifice_refinement": 0}},
+    "narrow": {"silo": dict(solver_cases.NARROW_SILO), "mesh": {"cells_across": 40, "orifice_refinement": 0}},
     "reference": {},
 }
 

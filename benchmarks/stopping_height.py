@@ -29,8 +29,11 @@ import numpy as np
 from scipy.optimize import curve_fit
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
-from pysilo import fluidity, validation  # noqa: E402
+import solver_cases  # noqa: E402
+
+from pysilo import fluidity  # noqa: E402
 from pysilo.rheology import MuIParameters  # noqa: E402
 
 AIR_DEPTH = 5.0
@@ -47,7 +50,7 @@ def solver_threshold(
     thin, thick = 0.7 * h_stop, 1.3 * h_stop
     runs = 0
     for depth, must_flow in ((thin, False), (thick, True)):
-        outcome = validation.incline_stops(
+        outcome = solver_cases.incline_stops(
             folder / f"d{depth:.4f}", tan_theta, depth, cells_per_diameter, end_time, air_depth=air_depth
         )
         runs += 1
@@ -55,7 +58,7 @@ def solver_threshold(
             return math.nan, math.nan, runs
     while thick / thin > 1.01:
         middle = math.sqrt(thin * thick)
-        outcome = validation.incline_stops(
+        outcome = solver_cases.incline_stops(
             folder / f"d{middle:.4f}", tan_theta, middle, cells_per_diameter, end_time, air_depth=air_depth
         )
         runs += 1
@@ -88,7 +91,7 @@ def main() -> int:
     params = MuIParameters()
 
     def surface_pressure(tan_theta: float) -> float:
-        return validation.surface_pressure_of_air(tan_theta, AIR_DEPTH, params)
+        return solver_cases.surface_pressure_of_air(tan_theta, AIR_DEPTH, params)
 
     print("1D h_stop (fluidity.stopping_height, under the weight of 5 d of air):")
     print(f"{'tan':>6} {'h_stop/d':>9} {'s':>5}")
@@ -119,7 +122,7 @@ def main() -> int:
             for factor in (1 - args.margin, 1 + args.margin):
                 depth = factor * curve[tan_theta]
                 start = time.perf_counter()
-                outcome = validation.incline_stops(
+                outcome = solver_cases.incline_stops(
                     args.dir / f"t{tan_theta}" / f"c{cells_per_diameter}" / f"d{depth:.4f}",
                     tan_theta,
                     depth,

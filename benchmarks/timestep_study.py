@@ -63,11 +63,13 @@ import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import record  # noqa: E402
+import solver_cases  # noqa: E402
 
-from pysilo import case, config, post, run, validation  # noqa: E402
+from pysilo import case, config, post, run  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
 from pysilo.fields import binned_outflow, function_object_table  # noqa: E402
 from pysilo.mesh_error import UNRECORDED_MAX_CO  # noqa: E402
@@ -75,7 +77,7 @@ from pysilo.numerics import silo_numerics  # noqa: E402
 from pysilo.study import SPIN_UP  # noqa: E402
 
 SILOS = {
-    "narrow": {"silo": validation.NARROW_SILO},
+    "narrow": {"silo": solver_cases.NARROW_SILO},
     "reference": {},
 }
 

@@ -9,13 +9,14 @@ import sys
 import time
 from pathlib import Path
 
-from . import __version__, mesh_error, pipeline, validation
+from . import __version__, mesh_error, pipeline
 from . import case as case_module
 from . import config as config_module
 from . import post as post_module
 from . import run as run_module
 from .config import ConfigError
 from .foam import FoamError
+from .incline import incline
 from .results import Results
 
 
@@ -32,7 +33,7 @@ def _positive(kind: type, name: str):
 def _incline(args: argparse.Namespace) -> int:
     case = case_module.fresh_folder(Path(args.case), args.force)
     start = time.perf_counter()
-    result = validation.incline(case, args.tan_theta, cells_in_layer=args.cells)
+    result = incline(case, args.tan_theta, cells_in_layer=args.cells)
     wall = time.perf_counter() - start
     print(
         f"incline tan(theta)={args.tan_theta}, {args.cells} cells in the 20 d layer: "

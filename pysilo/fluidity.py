@@ -196,7 +196,7 @@ def stopping_height(
         raise ValueError(
             f"surface_pressure = {surface_pressure!r}: the problem needs a pressure > 0 on the surface "
             "(I is unbounded where p = 0); give the weight of the air above, "
-            "e.g. validation.surface_pressure_of_air(tan_theta, 5.0)"
+            "e.g. pysilo.incline.surface_pressure_of_air(tan_theta, 5.0)"
         )
     layer = InclineLayer(tan_theta, params, surface_pressure, xi_min)
 

@@ -4,10 +4,10 @@ import math
 
 import numpy as np
 import pytest
+from solver_cases import NARROW_SILO
 
 from pysilo import case, config, foam, post, run
 from pysilo.fields import cell_centres, function_object_table, read_field, write_internal_field
-from pysilo.validation import NARROW_SILO
 
 
 def axisymmetric(silo: dict | None = None, insert: dict | None = None, **mesh) -> config.RunConfig:

@@ -6,14 +6,13 @@ pysilo.rheology.bagnold_velocity); 2% relative L2 is the issue's tolerance.
 """
 
 import pytest
-
-from pysilo import validation
+import solver_cases
 
 
 @pytest.mark.parametrize("tan_theta", [0.7, pytest.param(0.8, marks=pytest.mark.slow)])
 def test_profile_matches_and_converges(tmp_path, foam_env, tan_theta):
-    coarse = validation.incline(tmp_path / "coarse", tan_theta, cells_in_layer=10)
-    fine = validation.incline(tmp_path / "fine", tan_theta, cells_in_layer=20)
+    coarse = solver_cases.incline(tmp_path / "coarse", tan_theta, cells_in_layer=10)
+    fine = solver_cases.incline(tmp_path / "fine", tan_theta, cells_in_layer=20)
     for result in (coarse, fine):
         # steady: the profile moved by less than 0.1% over the last 200 time units
         assert result.steady_change < 1e-3

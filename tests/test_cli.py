@@ -1,9 +1,9 @@
 """The pysilo command: errors before anything runs, a mesh from the command line."""
 
 import pytest
+from solver_cases import NARROW_SILO
 
 from pysilo.cli import main
-from pysilo.validation import NARROW_SILO
 
 
 @pytest.mark.parametrize(

@@ -9,11 +9,12 @@ import dataclasses
 
 import numpy as np
 import pytest
+import solver_cases
+from solver_cases import NARROW_SILO
 
-from pysilo import post, validation
+from pysilo import post
 from pysilo.numerics import SILO_NUMERICS
 from pysilo.rheology import MuIParameters
-from pysilo.validation import NARROW_SILO
 
 # about 4 minutes in all: the slow suite's (./Alltest -m slow)
 pytestmark = pytest.mark.slow
@@ -23,24 +24,24 @@ NARROW = dict(NARROW_SILO, cells_across=40)
 PARAMS = MuIParameters()
 
 
-def discharge(tmp_path_factory, name: str, end_time: float = 25.0, **numerics) -> validation.SiloBoxResult:
+def discharge(tmp_path_factory, name: str, end_time: float = 25.0, **numerics) -> solver_cases.SiloBoxResult:
     case = tmp_path_factory.mktemp(name) / "case"
-    return validation.silo_box(
+    return solver_cases.silo_box(
         case, **NARROW, end_time=end_time, numerics=dataclasses.replace(SILO_NUMERICS, **numerics)
     )
 
 
-def rate(result: validation.SiloBoxResult) -> post.FlowRate:
+def rate(result: solver_cases.SiloBoxResult) -> post.FlowRate:
     return post.flow_rate(result.time, result.grain_mass, PARAMS.phi_max * PARAMS.rho_s)
 
 
-def mass_balance_error(result: validation.SiloBoxResult) -> float:
+def mass_balance_error(result: solver_cases.SiloBoxResult) -> float:
     """(outflow integral - loss)/loss of the grains over the run."""
     lost = result.grain_mass[0] - result.grain_mass[-1]
     return float((np.trapezoid(result.outflow, result.time) - lost) / lost)
 
 
-def assert_bounded(result: validation.SiloBoxResult) -> None:
+def assert_bounded(result: solver_cases.SiloBoxResult) -> None:
     assert result.finite
     assert -1e-6 <= result.alpha_min and result.alpha_max <= 1 + 1e-5
     assert abs(mass_balance_error(result)) <= 0.01

@@ -8,13 +8,14 @@ import dataclasses
 
 import numpy as np
 import pytest
+import solver_cases
 from foamlib import FoamFile
+from solver_cases import NARROW_SILO
 
-from pysilo import case, config, post, rheology, run, validation
+from pysilo import case, config, post, rheology, run
 from pysilo.fields import latest_time, read_field, times
 from pysilo.numerics import SILO_NUMERICS, silo_numerics
 from pysilo.rheology import MuIParameters
-from pysilo.validation import NARROW_SILO
 
 NARROW_BOX = dict(NARROW_SILO, cells_across=40)
 
@@ -36,7 +37,7 @@ def test_phi_grad_zero_reproduces_the_base_model(tmp_path, foam_env):
     numerics = dataclasses.replace(SILO_NUMERICS, pressure_rel_tol=0.0)
     fields = {}
     for model, params in (("base", MuIParameters()), ("dilatancy", MuIParameters(phi_grad=0.0))):
-        result = validation.silo_box(
+        result = solver_cases.silo_box(
             tmp_path / model,
             **NARROW_BOX,
             end_time=0.02,
@@ -68,7 +69,7 @@ def _assert_bounded(case):
 
 def test_grain_mass_lost_is_what_left_through_the_orifice(tmp_path, foam_env):
     # the narrow silo from rest to t = 15, a tenth of its grains out
-    result = validation.silo_box(
+    result = solver_cases.silo_box(
         tmp_path / "case", **NARROW_BOX, end_time=15.0, model="dilatancy", numerics=silo_numerics("dilatancy")
     )
     assert result.finite
@@ -95,7 +96,7 @@ def test_coarse_silo_discharges_after_a_base_spin_up(tmp_path, foam_env, model):
     settings = {
         "silo": dict(NARROW_SILO),
         "insert": {"shape": "none"},
-        # uniform, as validation.silo_box: the default orifice boxes would
+        # uniform, as solver_cases.silo_box: the default orifice boxes would
         # cover most of this narrow silo's width
         "mesh": {"cells_across": 40, "orifice_refinement": 0},
         "run": {"end_time": 40.0, "spin_up": 15.0},
@@ -172,7 +173,7 @@ _FULL_DISCHARGE_NUMERICS = [
 def test_a_full_discharge_stays_bounded_and_keeps_its_grain_mass(tmp_path, foam_env, numerics):
     # the narrow silo filled to 20, from rest until it has stopped (about 70%
     # out by t = 90, the rest held in the dead zones)
-    result = validation.silo_box(
+    result = solver_cases.silo_box(
         tmp_path / "case",
         **dict(NARROW_BOX, fill_height=20.0),
         end_time=120.0,

@@ -8,11 +8,11 @@ import json
 
 import numpy as np
 import pytest
+from solver_cases import NARROW_SILO
 
 import pysilo
 from pysilo import case, config, post, run
 from pysilo import results as results_module
-from pysilo.validation import NARROW_SILO
 
 SMALL = {
     "silo": dict(NARROW_SILO),

@@ -5,11 +5,11 @@ tests/test_run.py's.)"""
 
 import numpy as np
 import pytest
+from solver_cases import NARROW_SILO
 
 from pysilo import case, config, run
 from pysilo.fields import function_object_table, latest_time, read_field
 from pysilo.numerics import DILATANT_MODELS
-from pysilo.validation import NARROW_SILO
 
 # uniform, as docs/solver.md measured them: the default orifice boxes
 # would cover most of this narrow silo's width

@@ -3,10 +3,10 @@ with 30 degree hopper walls, coarse and uniform, on the half domain."""
 
 import numpy as np
 import pytest
+from solver_cases import NARROW_SILO
 
 from pysilo import case, config, post, run
 from pysilo.fields import function_object_table
-from pysilo.validation import NARROW_SILO
 
 
 def discharge(folder, hopper_angle: float):

@@ -185,9 +185,10 @@ def test_a_study_case_asks_for_its_converged_q_and_gets_two_meshes_extrapolated(
     """A study with `converged: true` runs each case on its mesh and on the
     edge family's next one (at max Co 0.125), reports their extrapolation
     in its table, and on a second run reuses both meshes."""
+    from solver_cases import NARROW_SILO
+
     from pysilo import results
     from pysilo import study as study_module
-    from pysilo.validation import NARROW_SILO
 
     file = tmp_path / "converged.yaml"
     file.write_text(

@@ -1,13 +1,12 @@
 """With Newtonian in place of muI, granularInterFoam is stock interFoam."""
 
 import numpy as np
-
-from pysilo import validation
+import solver_cases
 
 
 def test_collapsing_column_matches_interFoam_to_round_off(tmp_path, foam_env):
-    stock = validation.collapsing_column(tmp_path / "interFoam", "interFoam")
-    ours = validation.collapsing_column(tmp_path / "granularInterFoam", "granularInterFoam")
+    stock = solver_cases.collapsing_column(tmp_path / "interFoam", "interFoam")
+    ours = solver_cases.collapsing_column(tmp_path / "granularInterFoam", "granularInterFoam")
     # the column has moved: the comparison is not between two resting states
     assert np.abs(stock["U"]).max() > 0.5
     for name, reference in stock.items():

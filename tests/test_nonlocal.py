@@ -5,11 +5,12 @@ import math
 
 import numpy as np
 import pytest
+import solver_cases
+from solver_cases import NARROW_SILO
 
-from pysilo import fluidity, rheology, validation
+from pysilo import fluidity, rheology
 from pysilo.fields import latest_time, read_field
 from pysilo.rheology import MuIParameters
-from pysilo.validation import NARROW_SILO
 
 PARAMS = MuIParameters()
 NARROW_BOX = dict(NARROW_SILO, cells_across=40)
@@ -29,7 +30,7 @@ def test_reference_formulas():
 
 def test_uniform_shear_gives_the_local_fluidity(tmp_path, foam_env):
     layer = fluidity.TwoZoneLayer(height=4.0, joint=0.0, shear_rate=0.5, pressure=2.0)
-    result = validation.fluidity_layer(tmp_path / "uniform", layer, cells=20, base="free")
+    result = solver_cases.fluidity_layer(tmp_path / "uniform", layer, cells=20, base="free")
     local = fluidity.local_fluidity(0.5, 2.0, PARAMS)
     np.testing.assert_allclose(result.g, local, rtol=1e-10)
 
@@ -39,7 +40,7 @@ def test_two_zone_layer_matches_the_closed_form_at_second_order(tmp_path, foam_e
     layer = fluidity.TwoZoneLayer(height=4.0, joint=2.0, shear_rate=1.0, pressure=1.0)
     errors = {}
     for cells in (20, 40, 80):
-        result = validation.fluidity_layer(tmp_path / f"n{cells}", layer, cells)
+        result = solver_cases.fluidity_layer(tmp_path / f"n{cells}", layer, cells)
         exact = fluidity.two_zone_fluidity(result.y, layer, PARAMS)
         errors[cells] = float(np.linalg.norm(result.g - exact) / np.linalg.norm(exact))
     print("two-zone fluidity, relative L2 error by cells:", errors)
@@ -52,7 +53,7 @@ def test_two_zone_layer_matches_the_closed_form_at_second_order(tmp_path, foam_e
 def test_incline_matches_the_boundary_value_solution(tmp_path, foam_env):
     errors = {}
     for cells in (40, 80):
-        result = validation.incline(tmp_path / f"n{cells}", tan_theta=0.8, cells_in_layer=cells, model="nonlocal")
+        result = solver_cases.incline(tmp_path / f"n{cells}", tan_theta=0.8, cells_in_layer=cells, model="nonlocal")
         assert result.steady_change < 2e-3
         errors[cells] = result.l2_error
     print("nonlocal incline tan 0.8, relative L2 error against solve_bvp by cells:", errors)
@@ -66,12 +67,12 @@ def _creep_surface_velocity(tan_theta: float, depth: float) -> float:
     return PARAMS.rho_bulk * sin_theta * depth**2 / (2 * PARAMS.eta_max)
 
 
-AIR = validation.surface_pressure_of_air(0.8, 5.0)
+AIR = solver_cases.surface_pressure_of_air(0.8, 5.0)
 
 
 def test_stopping_height_separates_flowing_from_creeping_layers():
     stop = fluidity.stopping_height(0.8, PARAMS, surface_pressure=AIR)
-    steeper = fluidity.stopping_height(0.9, PARAMS, surface_pressure=validation.surface_pressure_of_air(0.9, 5.0))
+    steeper = fluidity.stopping_height(0.9, PARAMS, surface_pressure=solver_cases.surface_pressure_of_air(0.9, 5.0))
     print(f"1D h_stop: {stop.depth:.3f} (tan 0.8), {steeper.depth:.3f} (tan 0.9)")
     assert 2 < steeper.depth < stop.depth < 40  # a few grains, thinner on steeper slopes
     # Started from the local model's profile, a layer 3% thicker finds a
@@ -92,8 +93,8 @@ def test_stopping_height_separates_flowing_from_creeping_layers():
 
 def test_incline_layer_stops_below_h_stop_and_flows_above(tmp_path, foam_env):
     h_stop = fluidity.stopping_height(0.8, PARAMS, surface_pressure=AIR).depth
-    thin = validation.incline_stops(tmp_path / "thin", 0.8, 0.8 * h_stop, cells_per_diameter=4)
-    thick = validation.incline_stops(tmp_path / "thick", 0.8, 1.2 * h_stop, cells_per_diameter=4)
+    thin = solver_cases.incline_stops(tmp_path / "thin", 0.8, 0.8 * h_stop, cells_per_diameter=4)
+    thick = solver_cases.incline_stops(tmp_path / "thick", 0.8, 1.2 * h_stop, cells_per_diameter=4)
     steady = fluidity.incline_velocity(1.2 * h_stop, 0.8, 1.2 * h_stop, PARAMS, surface_pressure=AIR)
     print(
         f"h_stop {h_stop:.3f}: surface velocity {thin.surface_velocity:.4g} at 0.8 h_stop, "
@@ -111,7 +112,7 @@ def test_A_zero_reproduces_the_base_model(tmp_path, foam_env):
     # against base with a round-off change is 15% apart by t = 1.
     fields = {}
     for model, params in (("base", PARAMS), ("nonlocal", MuIParameters(A=0.0))):
-        result = validation.silo_box(
+        result = solver_cases.silo_box(
             tmp_path / model,
             **NARROW_BOX,
             end_time=0.02,
@@ -131,7 +132,7 @@ def test_A_zero_reproduces_the_base_model(tmp_path, foam_env):
 def test_coarse_silo_runs_with_the_nonlocal_model(tmp_path, foam_env):
     runs = {}
     for model in ("base", "nonlocal"):
-        runs[model] = validation.silo_box(tmp_path / model, **NARROW_BOX, end_time=15.0, model=model)
+        runs[model] = solver_cases.silo_box(tmp_path / model, **NARROW_BOX, end_time=15.0, model=model)
     nonlocal_run = runs["nonlocal"]
     assert nonlocal_run.finite
     assert -1e-6 <= nonlocal_run.alpha_min and nonlocal_run.alpha_max <= 1 + 1e-5

@@ -15,12 +15,12 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from solver_cases import NARROW_SILO
 
 from pysilo import config as config_module
 from pysilo import optimise
 from pysilo.config import ConfigError
 from pysilo.results import FlowRate, Results, StaticFraction
-from pysilo.validation import NARROW_SILO
 
 AXIS = NARROW_SILO["width"] / 2
 NARROW_BASE = {"silo": dict(NARROW_SILO), "insert": {"shape": "diamond", "x": AXIS}, "mesh": {"cells_across": 40}}

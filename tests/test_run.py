@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
+from solver_cases import NARROW_SILO
 
 from pysilo import case, config, post, run
 from pysilo.run import DivergenceLimits, _diagnose
-from pysilo.validation import NARROW_SILO
 
 LIMITS = DivergenceLimits(max_courant=20.0, min_delta_t=1e-7)
 

@@ -40,7 +40,7 @@ def test_a_non_editable_install_runs_from_another_folder(tmp_path, foam_env):
     import json
     import sys
 
-    from pysilo.validation import NARROW_SILO
+    from solver_cases import NARROW_SILO
 
     wheels, site, elsewhere = tmp_path / "wheels", tmp_path / "site", tmp_path / "elsewhere"
     elsewhere.mkdir()

@@ -10,11 +10,11 @@ import time
 import pandas as pd
 import pytest
 import yaml
+from solver_cases import NARROW_SILO
 
 from pysilo import case as case_module
 from pysilo import study as study_module
 from pysilo.config import ConfigError
-from pysilo.validation import NARROW_SILO
 
 SMALL = {
     "silo": dict(NARROW_SILO),

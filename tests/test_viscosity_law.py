@@ -2,8 +2,9 @@
 
 import numpy as np
 import pytest
+import solver_cases
 
-from pysilo import rheology, validation
+from pysilo import rheology
 from pysilo.rheology import MuIParameters
 
 P = MuIParameters()
@@ -19,7 +20,7 @@ P = MuIParameters()
     ],
 )
 def test_viscosity_follows_the_friction_law(case_dir, shear_rate, pressure, expected_mu):
-    result = validation.plane_shear(case_dir, shear_rate, pressure)
+    result = solver_cases.plane_shear(case_dir, shear_rate, pressure)
     assert result.p == pytest.approx(pressure, rel=1e-9)
     assert result.gamma_dot == pytest.approx(shear_rate, rel=1e-6)
     # eta = mu(I) p / gd, to the solver's round-off
@@ -29,13 +30,13 @@ def test_viscosity_follows_the_friction_law(case_dir, shear_rate, pressure, expe
 
 def test_viscosity_cap(case_dir):
     # gd = 1e-4 at p = 1: mu p / gd = 6200, above eta_max = 1800
-    result = validation.plane_shear(case_dir, 1e-4, 1.0)
+    result = solver_cases.plane_shear(case_dir, 1e-4, 1.0)
     assert result.eta == pytest.approx(np.full_like(result.eta, P.eta_max), rel=1e-12)
 
 
 def test_library_works_with_stock_interFoam(tmp_path, foam_env):
-    own = validation.plane_shear(tmp_path / "own", 0.6, 1.0)
-    stock = validation.plane_shear(
+    own = solver_cases.plane_shear(tmp_path / "own", 0.6, 1.0)
+    stock = solver_cases.plane_shear(
         tmp_path / "stock", 0.6, 1.0, solver="interFoam", libs=(str(foam_env.viscosity_library),)
     )
     assert stock.eta == pytest.approx(own.eta, rel=1e-12)
