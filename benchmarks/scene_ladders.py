@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -34,6 +33,7 @@ import record  # noqa: E402
 from pysilo import case, config, mesh_error, post, run  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
 from pysilo.converged import extrapolate  # noqa: E402
+from pysilo.execution import run_all  # noqa: E402
 
 #: Scene name -> (configuration sections, role[, finest edge level]); every
 #: scene is symmetric about its axis and runs as a half domain (the
@@ -161,8 +161,8 @@ def main() -> int:
         for name in args.scenes
         if edges <= (SCENES[name][2] if len(SCENES[name]) > 2 else max(EDGE_LEVELS))
     ]
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        rows = [row for row in pool.map(one_rung, rungs) if row is not None]
+    done = run_all(one_rung, rungs, args.jobs, name="scene ladders", label=lambda r: f"{r.scene} edges {r.edges}")
+    rows = [row for row in done if row is not None]
     table = pd.DataFrame(rows).sort_values(["scene", "edge_refinement"])
     table["role"] = table.scene.map(lambda name: SCENES[name][1])
 

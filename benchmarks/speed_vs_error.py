@@ -25,7 +25,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -44,6 +43,7 @@ import record  # noqa: E402
 
 from pysilo import case, config, post, run  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
+from pysilo.execution import run_all  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -252,8 +252,7 @@ def main() -> int:
         for m in args.models
         for n, k, e in meshes
     ]
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        rows = [row for row in pool.map(one_level, jobs) if row is not None]
+    rows = [row for row in run_all(one_level, jobs, args.jobs, name="mesh ladder") if row is not None]
     table = pd.DataFrame(rows).sort_values(["shape", "model", "orifice_refinement", "cells_across"])
 
     width = 150.0

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +30,7 @@ import solver_cases  # noqa: E402
 
 from pysilo import case, config, post, run  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
+from pysilo.execution import run_all  # noqa: E402
 
 SILOS = {
     "narrow": {"silo": dict(solver_cases.NARROW_SILO), "mesh": {"cells_across": 40, "orifice_refinement": 0}},
@@ -103,8 +103,7 @@ def main() -> int:
         )
         for name, s, keys in starts(args.spin_ups)
     ]
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        rows = list(pool.map(one_run, jobs))
+    rows = run_all(one_run, jobs, args.jobs, name="starts", label=lambda job: str(job[-1]))
     default = [r["settled"] for r in rows if "other branch" not in r["start"]]
     spread = (max(default) - min(default)) / np.mean(default)
     lines = [

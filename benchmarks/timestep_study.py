@@ -56,7 +56,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -71,6 +70,7 @@ import solver_cases  # noqa: E402
 
 from pysilo import case, config, post, run  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
+from pysilo.execution import run_all  # noqa: E402
 from pysilo.fields import binned_outflow, function_object_table  # noqa: E402
 from pysilo.mesh_error import UNRECORDED_MAX_CO  # noqa: E402
 from pysilo.numerics import silo_numerics  # noqa: E402
@@ -515,8 +515,7 @@ def main() -> int:
         for n in args.resolutions
         for v, dt in plan
     ]
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        rows = list(pool.map(one_run, jobs))
+    rows = run_all(one_run, jobs, args.jobs, name="time-step study", label=lambda job: f"{job[0]} {job[1]} dt {job[2]}")
     table = pd.DataFrame(rows)
     table = table[table.status != "not run"]
     table, lines = summarise(table)

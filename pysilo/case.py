@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import shutil
+from decimal import Decimal
 from pathlib import Path
 
 from foamlib import FoamFile
@@ -214,9 +215,21 @@ def switch_to_extension(case: Path, time: str) -> None:
         if not (case / "0.orig" / field.name).exists():
             shutil.copyfile(field, case / time / field.name)
     shutil.copyfile(source / "system" / "controlDict", case / "system" / "controlDict")
+    keep_time_name(case, time)
     align_writes(case, float(time))
     start_continuation(case, float(time))
     (source / "switched").write_text(time + "\n")
+
+
+def keep_time_name(case: Path, start: str) -> None:
+    """A run continued from the time folder `start` looks for it under that
+    name: where the steps grow fine OpenFOAM raises timePrecision during a
+    run (and writes longer names), and a restart at the controlDict's own
+    precision would look for a shorter name that is not there."""
+    digits = len(Decimal(start).normalize().as_tuple().digits)
+    control = FoamFile(Path(case) / "system" / "controlDict")
+    if digits > int(control.get("timePrecision", 6)):  # type: ignore[arg-type]
+        control["timePrecision"] = digits
 
 
 def align_writes(case: Path, start: float) -> None:

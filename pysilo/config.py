@@ -77,7 +77,7 @@ class RunConfig:
     its value at t = 80 (README)."""
     spin_up: float | str = "auto"
     """For an extension: "auto", the base model first, until its outflow rate
-    has settled (run.SettlingWatch), then the extension; or the simulated
+    has settled (watches.SettlingWatch), then the extension; or the simulated
     time the base model runs first (0: the extension from rest). Nothing for
     the base model itself. From rest with A at once the capped nonlocal model
     creeps; from a flowing state it flows, and reaches the state that a start

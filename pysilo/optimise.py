@@ -18,7 +18,6 @@ from __future__ import annotations
 import copy
 import math
 from collections.abc import Callable, Mapping
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -31,6 +30,7 @@ from . import config as config_module
 from . import converged as converged_module
 from . import study as study_module
 from .config import ConfigError, parse_file
+from .execution import Cases
 from .progress import CaseProgress
 from .study import CaseSpec
 
@@ -206,7 +206,7 @@ def run_optimisation(
     _save_file(optimisation, directory)
     study = _optuna_study(optimisation, directory)
     distributions = _distributions(optimisation.space)
-    submit, waiter, close = _executor(jobs, scheduler)
+    cases = Cases(jobs, scheduler, ranks)
     bar = CaseProgress(
         optimisation.trials + 1,
         len(_trials(study, "COMPLETE", "FAIL")),
@@ -215,7 +215,7 @@ def run_optimisation(
     )
     try:
         reference_row: dict[str, Any] | None = None
-        reference_future = submit(runner, optimisation.reference(), (directory / REFERENCE).resolve(), ranks)
+        reference_future = cases.submit(runner, optimisation.reference(), (directory / REFERENCE).resolve(), ranks)
         running: dict[Any, optuna.trial.Trial] = {}
         finished: list[tuple[optuna.trial.Trial, dict[str, Any]]] = []  # waiting for the reference's Q
         # trials a killed run left running continue in their own folders
@@ -224,7 +224,7 @@ def run_optimisation(
         asked, refused = 0, ""
         while True:
             ran = len(_trials(study, "COMPLETE", "FAIL")) + len(finished)
-            slots = max(1, jobs) - len(running) - (reference_future is not None)
+            slots = cases.jobs - len(running) - (reference_future is not None)
             while slots > 0 and (leftover or ran + len(running) < optimisation.trials):
                 if leftover:
                     trial = leftover.pop(0)
@@ -247,13 +247,13 @@ def run_optimisation(
                         trial.set_constraint("geometry", 1.0)
                         study.tell(trial, state=optuna.trial.TrialState.PRUNED)
                         continue
-                running[submit(runner, spec, (directory / "trials" / spec.id).resolve(), ranks)] = trial
+                running[cases.submit(runner, spec, (directory / "trials" / spec.id).resolve(), ranks)] = trial
                 slots -= 1
             bar.set_running(len(running) + (reference_future is not None))
             pending = list(running) + ([reference_future] if reference_future is not None else [])
             if not pending:
                 break
-            for future in waiter(pending):
+            for future in cases.first_finished(pending):
                 if future is reference_future:
                     reference_row, reference_future = future.result(), None
                     bar.finished(REFERENCE, reference_row)
@@ -271,7 +271,7 @@ def run_optimisation(
                 finished = []
     finally:
         bar.bar.close()
-        close()
+        cases.close()
     return write_table(optimisation, directory)
 
 
@@ -329,30 +329,6 @@ def _trials(study, *states: str) -> list:
 
     wanted = tuple(getattr(optuna.trial.TrialState, s) for s in states)
     return study.get_trials(deepcopy=False, states=wanted)
-
-
-def _executor(jobs: int, scheduler: str | Any | None):
-    """submit(fn, *args) -> future, wait(futures) -> the finished ones, close()."""
-    if scheduler is not None:
-        from dask.distributed import Client
-        from dask.distributed import wait as dask_wait
-
-        client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
-        own = client is not scheduler
-
-        def submit(fn, *args):
-            return client.submit(fn, *args, pure=False)
-
-        def waiter(futures):
-            return dask_wait(futures, return_when="FIRST_COMPLETED").done
-
-        return submit, waiter, (client.close if own else lambda: None)
-    pool = ProcessPoolExecutor(max_workers=max(1, jobs))
-
-    def waiter(futures):
-        return wait(futures, return_when=FIRST_COMPLETED).done
-
-    return pool.submit, waiter, pool.shutdown
 
 
 def _save_file(optimisation: Optimisation, directory: Path) -> None:

@@ -11,7 +11,7 @@ from typing import Any
 
 from . import case as case_module
 from . import config as config_module
-from . import post, run
+from . import post, run, watches
 from .config import ConfigError, RunConfig
 from .mesh import cell_count
 from .results import Results
@@ -79,7 +79,7 @@ def run_silo(
         ranks=ranks,
         resume=resume,
         progress=progress,
-        stop_when=post.convergence_watch(folder, config),
+        stop_when=watches.convergence_watch(folder, config),
     )
     results = None if record.status == "interrupted" else post.post_process(folder, record)
     return SiloRun(folder=folder, config=config, record=record, results=results)

@@ -15,9 +15,9 @@ standard error and half the difference between the two halves' rates.
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 from . import case as case_module
 from . import config as config_module
 from . import results as results_module
-from .config import AUTO, RunConfig
+from .config import RunConfig
 from .fields import (
     binned_outflow,
     cell_centres,
@@ -38,7 +38,9 @@ from .fields import (
 )
 from .geometry import mirrored
 from .results import Cost, FlowRate, Results, StaticFraction
-from .run import RunRecord, check_due
+
+if TYPE_CHECKING:
+    from .run import RunRecord
 
 STATIC_SPEED = 1e-3
 """|u| below which granular material counts as static (docs/model.md), in sqrt(g d)."""
@@ -75,66 +77,6 @@ def whole_silo_mass(case: Path, config: RunConfig) -> tuple[NDArray, NDArray]:
     (the half domain's, the wedge's)."""
     t, mass = grain_mass_history(case, config.rheology.rho_bulk)
     return t, mass / config.domain_share
-
-
-@dataclass
-class ConvergenceWatch:
-    """Answers, during a run, whether Q has converged: every `check_every`
-    time units it fits Q to the grain mass so far; converged once the rate
-    has been within the fit's band for `min_window` (from rest: the fit's
-    window and any overshoot left out ahead of it; after a spin-up
-    `min_window_after_spin_up`, the fit's window alone, the switch's
-    transient left out) and Q has moved by at most `tolerance` (relative)
-    since the last check, with an uncertainty within `tolerance` too."""
-
-    case: Path
-    rho_granular: float
-    phi_rho_s: float
-    tolerance: float
-    after: float | None = 0.0
-    """The spin-up's end; None: the case's switch time (a spin-up "auto")."""
-    check_every: float = 5.0
-    min_window: float = 20.0
-    min_window_after_spin_up: float = MIN_WINDOW_AFTER_SPIN_UP
-    history: list[tuple[float, float]] = field(default_factory=list)
-    _next_check: float = 0.0
-
-    def __call__(self, t: float) -> bool:
-        if not check_due(self, t):
-            return False
-        try:
-            after = self.after if self.after is not None else case_module.switch_time(self.case) or 0.0
-            q = flow_rate(*grain_mass_history(self.case, self.rho_granular), self.phi_rho_s, after=after)
-        except (PostError, ValueError, np.linalg.LinAlgError):
-            return False
-        # after a spin-up the transient left out is the switch's, not the flow's start
-        if after > 0.0:
-            span, needed = q.window[1] - q.window[0], self.min_window_after_spin_up
-        else:
-            span, needed = q.settled_span, self.min_window
-        if span < needed:
-            return False
-        previous = self.history[-1][1] if self.history else None
-        self.history.append((t, q.Q))
-        return (
-            previous is not None
-            and abs(q.Q - previous) <= self.tolerance * abs(q.Q)
-            and q.uncertainty <= self.tolerance * abs(q.Q)
-        )
-
-
-def convergence_watch(case: Path, config: RunConfig) -> ConvergenceWatch | None:
-    """The watch a run's configuration asks for (run.stop_tolerance > 0), else None."""
-    if not config.stop_tolerance:
-        return None
-    params = config.rheology
-    return ConvergenceWatch(
-        Path(case),
-        params.rho_bulk,
-        params.phi_max * params.rho_s,
-        config.stop_tolerance,
-        after=None if config.spin_up == AUTO else config.spin_up_time,
-    )
 
 
 def spin_up_end(case: Path, config: RunConfig) -> float:

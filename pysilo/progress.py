@@ -66,9 +66,12 @@ class CaseProgress:
         self.running = count
         self._postfix()
 
-    def finished(self, case: str, row: dict[str, Any]) -> None:
-        """One case ended: its row of the table (status, Q, wall time or reason)."""
-        if row.get("status") == "failed":
+    def finished(self, case: str, row: dict[str, Any] | Any) -> None:
+        """One case ended: its row of the table (status, Q, wall time or
+        reason), or a benchmark's own result (None: it has none)."""
+        if not isinstance(row, dict):
+            line = f"{case}: " + ("done" if row is not None else "no result (its folder says why)")
+        elif row.get("status") == "failed":
             self.failed += 1
             line = f"{case}: failed: {row.get('reason', '')}"
         else:

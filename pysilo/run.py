@@ -11,27 +11,25 @@ kill is removed before resuming.
 from __future__ import annotations
 
 import logging
-import math
-import os
-import re
 import shutil
 import signal
 import subprocess
-import threading
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-import numpy as np
+from foamlib import FoamFile
 
 from . import case as case_module
 from . import config as config_module
 from . import foam
 from .config import AUTO
-from .fields import binned_outflow, complete_field_times, grain_mass_table, times
+from .execution import available_cores
+from .fields import complete_field_times, times
 from .numerics import STOP_FILE
 from .progress import RunProgress
+from .watches import DivergenceLimits, HangGuard, SettlingWatch, diagnose, fatal_reason, kill_group, limits_for
 
 logger = logging.getLogger(__name__)
 
@@ -60,31 +58,6 @@ class RunRecord:
 
     def to_dict(self) -> dict[str, object]:
         return asdict(self)
-
-
-@dataclass(frozen=True)
-class DivergenceLimits:
-    max_courant: float = 20.0
-    """Courant number beyond which the run is taken as running away."""
-    min_delta_t: float = 1e-7
-    """Time step below which the run is taken as collapsed."""
-    hang_timeout: float = 600.0
-    """Wall seconds without a line of solver output after which the run is
-    stopped as hung."""
-
-
-#: A step this far below the case's maxDeltaT has collapsed (at Co 0.5 it
-#: means speeds of order 1e4 dx/maxDeltaT): a dilatant case ran on at 2e-7
-#: (max dt 0.005) without ever reaching the absolute 1e-7
-COLLAPSE_RATIO = 1e-4
-
-
-def limits_for(case: Path) -> DivergenceLimits:
-    """The default limits, the collapse's taken relative to the case's maxDeltaT."""
-    text = (Path(case) / "system" / "controlDict").read_text()
-    found = re.search(r"^maxDeltaT\s+([^;]+);", text, re.M)
-    floor = DivergenceLimits().min_delta_t
-    return DivergenceLimits(min_delta_t=max(floor, COLLAPSE_RATIO * float(found.group(1))) if found else floor)
 
 
 def has_results(case: Path) -> bool:
@@ -130,8 +103,10 @@ def run_case(
             f"case {case} already holds results (times {', '.join(times(case)[1:])}); "
             "pass resume=True (--resume) to continue or force (--force) to start again"
         )
-    start = float(prepare_resume(case)) if resume else 0.0
+    start_name = prepare_resume(case) if resume else "0"
+    start = float(start_name)
     if resume:
+        case_module.keep_time_name(case, start_name)
         case_module.align_writes(case, start)
     end = _end_time(case)
     limits = limits or limits_for(case)
@@ -159,7 +134,7 @@ def run_case(
             bufsize=1,
             start_new_session=True,
         )
-        guard = _HangGuard(proc, limits.hang_timeout)
+        guard = HangGuard(proc, limits.hang_timeout)
         bar = RunProgress(start, end, enabled=progress)
         try:
             assert proc.stdout is not None
@@ -184,9 +159,9 @@ def run_case(
                     fatal.append(line)
                     guard.expect_exit()
                     continue
-                failure = failure or _diagnose(line, limits)
+                failure = failure or diagnose(line, limits)
                 if failure:
-                    _signal(proc, signal.SIGKILL)
+                    kill_group(proc, signal.SIGKILL)
                     status = "diverged"
                     break
                 if stop_after is not None and time.perf_counter() - started > stop_after:
@@ -199,7 +174,7 @@ def run_case(
             if proc.poll() is None and status not in ("interrupted", "converged"):
                 # an error of our own mid-run: the solver must not be left
                 # blocked on a full pipe
-                _signal(proc, signal.SIGKILL)
+                kill_group(proc, signal.SIGKILL)
             proc.wait()
             guard.stop()
             bar.close()
@@ -255,13 +230,6 @@ def run_case(
 CELLS_PER_RANK = 5000
 
 
-def available_cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        return os.cpu_count() or 1
-
-
 def ranks_for(cells: int, spin_up: bool = False, cores: int | None = None) -> int:
     """The MPI ranks a run of `cells` cells uses by default: one per
     CELLS_PER_RANK cells, up to the cores; one for a run with a spin-up
@@ -269,46 +237,6 @@ def ranks_for(cells: int, spin_up: bool = False, cores: int | None = None) -> in
     if spin_up:
         return 1
     return max(1, min(cores or available_cores(), cells // CELLS_PER_RANK))
-
-
-def check_due(watch, t: float) -> bool:
-    """Whether a watch asked at every step (it has check_every and
-    _next_check) looks again at time t; if so its next look is booked."""
-    if t < watch._next_check:
-        return False
-    watch._next_check = t + watch.check_every
-    return True
-
-
-@dataclass
-class SettlingWatch:
-    """Answers, during a spin-up "auto", whether the base model's outflow has
-    settled: its rates over the last `bins` bins of `bin_width` time units
-    spread by at most `tolerance` of their mean (checked every `check_every`).
-    Measured in the reference silo: the rate settles from about t = 12, and
-    spin-ups that outlast that give one Q (docs/extensions.md)."""
-
-    case: Path
-    rho_granular: float
-    bin_width: float = 2.5
-    bins: int = 3
-    tolerance: float = 0.01
-    check_every: float = 0.5
-    _next_check: float = 0.0
-
-    def __call__(self, t: float) -> bool:
-        if not check_due(self, t):
-            return False
-        try:
-            times_, mass = grain_mass_table(self.case, self.rho_granular)
-        except FileNotFoundError:
-            return False
-        complete = int(times_[-1] // self.bin_width)
-        if complete < self.bins:
-            return False
-        edges = self.bin_width * np.arange(complete - self.bins, complete + 1)
-        rates = binned_outflow(times_, mass, edges, self.bin_width)
-        return bool(rates.min() > 0 and rates.max() - rates.min() <= self.tolerance * rates.mean())
 
 
 def run_configured(
@@ -354,83 +282,6 @@ def run_configured(
     )
 
 
-_FATAL_HEADING = re.compile(r"^\s*(IO\s+)?ERROR\s*:?\s*(\(openfoam-[^)]*\))?")
-_COURANT = re.compile(r"^Courant Number mean: \S+ max: (\S+)")
-_DELTA_T = re.compile(r"^deltaT = (\S+)")
-
-
-def _diagnose(line: str, limits: DivergenceLimits) -> str | None:
-    """A reason to stop, if this log line shows divergence."""
-    lowered = line.lower()
-    if ("nan" in lowered.split() or " nan," in lowered or "-nan" in lowered) and (
-        "residual" in lowered or "courant" in lowered or "max(" in lowered
-    ):
-        return f"NaN in the log: {line.strip()}"
-    match = _COURANT.match(line)
-    if match:
-        value = float(match.group(1))
-        if not math.isfinite(value) or value > limits.max_courant:
-            return f"runaway Courant number {value:g} (limit {limits.max_courant:g})"
-    match = _DELTA_T.match(line)
-    if match and float(match.group(1)) < limits.min_delta_t:
-        return f"time step collapsed to {match.group(1)} (limit {limits.min_delta_t:g})"
-    if "sigFpe::sigHandler" in line or "Floating point exception (core dumped)" in line:
-        return "floating point exception"
-    return None
-
-
-def fatal_reason(lines: list[str]) -> str:
-    """OpenFOAM's own words from a FOAM FATAL message: its heading's text and
-    the lines up to "From function" (where in OpenFOAM's code), on one line."""
-    head = _FATAL_HEADING.sub("", lines[0].split("FOAM FATAL", 1)[1]).strip()
-    body = []
-    for line in lines[1:]:
-        text = line.strip()
-        if text.startswith("From ") or text == "FOAM exiting" or text.startswith("FOAM aborting"):
-            break
-        if text:
-            body.append(text)
-    return " ".join(([head] if head else []) + body) or lines[0].strip()
-
-
-class _HangGuard:
-    """Kills the solver's process group when it has written nothing for
-    `timeout` wall seconds, or 30 s after a FOAM FATAL message without exiting
-    (an MPI rank can wait for the others for ever)."""
-
-    AFTER_FATAL = 30.0
-
-    def __init__(self, proc: subprocess.Popen, timeout: float):
-        self.proc, self.timeout = proc, timeout
-        self.hung = False
-        self._after_fatal = False
-        self._last = time.monotonic()
-        self._done = threading.Event()
-        self._thread = threading.Thread(target=self._watch, daemon=True)
-        self._thread.start()
-
-    def alive(self) -> None:
-        self._last = time.monotonic()
-
-    def expect_exit(self) -> None:
-        self._after_fatal = True
-        self.timeout = min(self.timeout, self.AFTER_FATAL)
-        self.alive()
-
-    def _watch(self) -> None:
-        while not self._done.wait(min(1.0, self.timeout / 4)):
-            if self.proc.poll() is not None:
-                return
-            if time.monotonic() - self._last > self.timeout:
-                self.hung = not self._after_fatal
-                _signal(self.proc, signal.SIGKILL)
-                return
-
-    def stop(self) -> None:
-        self._done.set()
-        self._thread.join()
-
-
 def _write_and_stop(proc: subprocess.Popen, log, case: Path) -> list[float]:
     """Make the solver write its time at its next step and stop; the times
     of the steps it still made (those of its output not read yet among
@@ -438,7 +289,7 @@ def _write_and_stop(proc: subprocess.Popen, log, case: Path) -> list[float]:
     if STOP_FILE in (Path(case) / "system" / "controlDict").read_text():
         (Path(case) / STOP_FILE).touch()
     else:  # a case rendered before the stop file: its controlDict sets the signal
-        _signal(proc, signal.SIGUSR1)
+        kill_group(proc, signal.SIGUSR1)
     more = []
     try:
         for line in proc.stdout:  # let it write and stop
@@ -447,28 +298,21 @@ def _write_and_stop(proc: subprocess.Popen, log, case: Path) -> list[float]:
                 more.append(float(line.split()[2]))
         proc.wait(timeout=120)
     except subprocess.TimeoutExpired:
-        _signal(proc, signal.SIGKILL)
+        kill_group(proc, signal.SIGKILL)
     return more
 
 
-def _signal(proc: subprocess.Popen, sig: int) -> None:
-    try:
-        os.killpg(proc.pid, sig)
-    except (ProcessLookupError, PermissionError):
-        pass
-
-
 def _end_time(case: Path) -> float:
-    text = (Path(case) / "system" / "controlDict").read_text()
-    return float(re.search(r"^endTime\s+([^;]+);", text, re.M).group(1))
+    return float(FoamFile(Path(case) / "system" / "controlDict")["endTime"])
 
 
 def _decompose(case: Path, ranks: int, resume: bool) -> None:
-    (Path(case) / "system" / "decomposeParDict").write_text(
-        "FoamFile { version 2.0; format ascii; class dictionary; object decomposeParDict; }\n"
-        f"numberOfSubdomains {ranks};\nmethod hierarchical;\n"
-        f"coeffs {{ n ({ranks} 1 1); order xyz; }}\n"
-    )
+    path = Path(case) / "system" / "decomposeParDict"
+    path.unlink(missing_ok=True)
+    with FoamFile(path) as decomposition:
+        decomposition["numberOfSubdomains"] = ranks
+        decomposition["method"] = "hierarchical"
+        decomposition["coeffs"] = {"n": [ranks, 1, 1], "order": "xyz"}
     processors = list(Path(case).glob("processor*"))
     if resume and len(processors) == ranks:
         return

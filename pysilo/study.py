@@ -18,7 +18,6 @@ import json
 import re
 import traceback
 from collections.abc import Mapping
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -32,6 +31,7 @@ from . import converged as converged_module
 from . import pipeline, run
 from . import results as results_module
 from .config import MODELS
+from .execution import Cases
 from .mesh_error import estimate as estimate_mesh_error
 from .mesh_error import known_dt_error, measured_scene
 from .numerics import DILATANT_MODELS, NONLOCAL_MODELS, silo_numerics
@@ -307,76 +307,39 @@ def run_study(
         if not all(case_finished(specs[i], folders[i]) for i in members)
     }
     done = sum(case_finished(spec, f) for spec, f in zip(specs, folders))
-    with CaseProgress(len(specs), done, enabled=progress, name=f"study {study.name}") as bar:
-        if scheduler is not None:
-            _run_on_dask(scheduler, specs, folders, ranks, spin_ups, bar)
-        else:
-            _run_locally(jobs or max(1, run.available_cores() // ranks), specs, folders, ranks, spin_ups, bar)
+    with (
+        Cases(jobs, scheduler, ranks) as cases,
+        CaseProgress(len(specs), done, enabled=progress, name=f"study {study.name}") as bar,
+    ):
+        _run_cases(cases, specs, folders, ranks, spin_ups, bar)
     return write_table(study, directory)
 
 
-def _run_locally(
-    jobs: int,
+def _run_cases(
+    cases: Cases,
     specs: list[CaseSpec],
     folders: list[Path],
     ranks: int,
     spin_ups: Mapping[Path, list[int]],
     bar: CaseProgress,
 ) -> None:
-    """The cases in a process pool of `jobs`, the shared spin-ups first, so
-    that their cases can start early."""
+    """The shared spin-ups first, each one's cases as soon as it is done,
+    and the other cases at once."""
     waiting = {i for members in spin_ups.values() for i in members}
     todo = [i for i, f in enumerate(folders) if not case_finished(specs[i], f)]
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        ups = {pool.submit(run_shared_spin_up, specs[m[0]], f): m for f, m in spin_ups.items()}
-        cases = {pool.submit(run_one, specs[i], folders[i], ranks): i for i in todo if i not in waiting}
-        while ups or cases:
-            bar.set_running(min(jobs, len(ups) + len(cases)))
-            finished, _ = wait([*ups, *cases], return_when=FIRST_COMPLETED)
-            for future in finished:
-                if future in ups:
-                    spin_up = future.result()
-                    for i in ups.pop(future):
-                        cases[pool.submit(run_one, specs[i], folders[i], ranks, spin_up)] = i
-                else:
-                    i = cases.pop(future)
-                    bar.finished(specs[i].id, future.result())
-        bar.set_running(0)
-
-
-def _run_on_dask(
-    scheduler: Any,
-    specs: list[CaseSpec],
-    folders: list[Path],
-    ranks: int,
-    spin_ups: Mapping[Path, list[int]],
-    bar: CaseProgress,
-) -> None:
-    from dask.distributed import Client
-
-    if isinstance(scheduler, Client):
-        client, own = scheduler, False
-    else:
-        client, own = Client(scheduler), True
-    try:
-        # a case holds its cores for the whole run: one task per worker thread;
-        # a case that continues a shared spin-up waits for it (dask passes it on)
-        after: dict[int, Any] = {}
-        for folder, members in spin_ups.items():
-            up = client.submit(run_shared_spin_up, specs[members[0]], folder, pure=False)
-            after.update(dict.fromkeys(members, up))
-        from dask.distributed import as_completed
-
-        futures = {
-            client.submit(run_one, spec, folder, ranks, after.get(i), pure=False): i
-            for i, (spec, folder) in enumerate(zip(specs, folders))
-            if not case_finished(spec, folder)
-        }
-        for future in as_completed(list(futures)):
-            bar.finished(specs[futures[future]].id, future.result())
-    finally:
-        if own:
-            client.close()
+    ups = {cases.submit(run_shared_spin_up, specs[m[0]], f): m for f, m in spin_ups.items()}
+    running = {cases.submit(run_one, specs[i], folders[i], ranks): i for i in todo if i not in waiting}
+    while ups or running:
+        bar.set_running(min(cases.jobs, len(ups) + len(running)))
+        for future in cases.first_finished([*ups, *running]):
+            if future in ups:
+                spin_up = future.result()
+                for i in ups.pop(future):
+                    running[cases.submit(run_one, specs[i], folders[i], ranks, spin_up)] = i
+            else:
+                i = running.pop(future)
+                bar.finished(specs[i].id, future.result())
+    bar.set_running(0)
 
 
 def collect(study: Study, directory: Path) -> pd.DataFrame:

@@ -184,7 +184,7 @@ def test_nonlocal_after_a_base_spin_up_keeps_flowing(tmp_path, foam_env):
 
 
 def test_spin_up_auto_fails_where_the_rate_never_settles(tmp_path):
-    from pysilo import case, config, run
+    from pysilo import case, config, watches
 
     # a base-model table whose rate keeps rising, as a silo still accelerating
     folder = tmp_path / "case"
@@ -193,14 +193,14 @@ def test_spin_up_auto_fails_where_the_rate_never_settles(tmp_path):
     t = np.arange(0.0, 20.0, 0.05)
     rows = "\n".join(f"{ti:g} {1000 - ti**2:g}" for ti in t)
     (table / "volFieldValue.dat").write_text("# Time volIntegrate(alpha.granular)\n" + rows + "\n")
-    watch = run.SettlingWatch(folder, rho_granular=0.6)
+    watch = watches.SettlingWatch(folder, rho_granular=0.6)
     assert not any(watch(ti) for ti in t)
     # a steady rate: the last three 2.5-unit bins agree
     steady = folder / "postProcessing" / "grainVolume" / "0" / "volFieldValue.dat"
     steady.write_text(
         "# Time volIntegrate(alpha.granular)\n" + "\n".join(f"{ti:g} {1000 - 3 * ti:g}" for ti in t) + "\n"
     )
-    assert run.SettlingWatch(folder, rho_granular=0.6)(20.0)
+    assert watches.SettlingWatch(folder, rho_granular=0.6)(20.0)
     assert case.switch_time(folder) is None
     with pytest.raises(config.ConfigError, match=r"run.spin_up = 'soon' must be in \[0, end_time = 80.0\) or 'auto'"):
         config.from_mapping({"run": {"spin_up": "soon", "model": "nonlocal"}})

@@ -2,10 +2,11 @@
 
 import numpy as np
 import pytest
+from foamlib import FoamFile
 from solver_cases import NARROW_SILO
 
-from pysilo import case, config, post, run
-from pysilo.run import DivergenceLimits, _diagnose
+from pysilo import case, config, post, run, watches
+from pysilo.watches import DivergenceLimits, diagnose
 
 LIMITS = DivergenceLimits(max_courant=20.0, min_delta_t=1e-7)
 
@@ -20,7 +21,7 @@ LIMITS = DivergenceLimits(max_courant=20.0, min_delta_t=1e-7)
     ],
 )
 def test_divergence_signs_are_caught(line, reason):
-    assert reason in _diagnose(line, LIMITS)
+    assert reason in diagnose(line, LIMITS)
 
 
 @pytest.mark.parametrize(
@@ -33,19 +34,19 @@ def test_divergence_signs_are_caught(line, reason):
     ],
 )
 def test_healthy_lines_pass(line):
-    assert _diagnose(line, LIMITS) is None
+    assert diagnose(line, LIMITS) is None
 
 
 def test_collapse_is_judged_against_the_case_max_delta_t(tmp_path):
     # a dilatant case (max dt 0.005) ran on at 1.7e-7 without reaching 1e-7
     (tmp_path / "system").mkdir()
     (tmp_path / "system" / "controlDict").write_text("endTime 80;\nmaxDeltaT       0.005;\n")
-    limits = run.limits_for(tmp_path)
+    limits = watches.limits_for(tmp_path)
     assert limits.min_delta_t == pytest.approx(5e-7)
-    assert "time step collapsed to 1.73e-07" in _diagnose("deltaT = 1.73e-07\n", limits)
-    assert _diagnose("deltaT = 1e-05\n", limits) is None
+    assert "time step collapsed to 1.73e-07" in diagnose("deltaT = 1.73e-07\n", limits)
+    assert diagnose("deltaT = 1e-05\n", limits) is None
     (tmp_path / "system" / "controlDict").write_text("endTime 80;\n")
-    assert run.limits_for(tmp_path).min_delta_t == DivergenceLimits().min_delta_t
+    assert watches.limits_for(tmp_path).min_delta_t == DivergenceLimits().min_delta_t
 
 
 SMALL = {
@@ -129,7 +130,7 @@ def test_run_stops_once_q_has_converged(tmp_path, foam_env):
     tolerance = 0.01
     settings = {**narrow, "run": {**narrow["run"], "stop_tolerance": tolerance}}
     folder = case.write_case(config.from_mapping(settings), tmp_path / "auto")
-    watch = post.convergence_watch(folder, config.load(folder / case.CONFIG_NAME))
+    watch = watches.convergence_watch(folder, config.load(folder / case.CONFIG_NAME))
     record = run.run_case(folder, progress=False, stop_when=watch)
     assert record.status == "converged"
     assert record.reached_time < 0.8 * 70.0
@@ -146,7 +147,7 @@ def test_convergence_watch_needs_a_window_and_two_agreeing_fits(tmp_path):
     table.mkdir(parents=True)
     t = np.linspace(0.0, 60.0, 601)
     volume = 1000.0 - 25.0 * np.clip(t - 5.0, 0.0, None)  # steady from t = 5
-    watch = post.ConvergenceWatch(tmp_path, rho_granular=1.0, phi_rho_s=1.0, tolerance=0.01)
+    watch = watches.ConvergenceWatch(tmp_path, rho_granular=1.0, phi_rho_s=1.0, tolerance=0.01)
     answers = {}
     for s in np.arange(5.0, 61.0, 5.0):  # the table as the run has written it by t = s
         upto = t <= s
@@ -165,7 +166,7 @@ def test_convergence_watch_waits_out_a_spin_up(tmp_path):
     table.mkdir(parents=True)
     t = np.linspace(0.0, 60.0, 601)
     volume = 1000.0 - 10.0 * np.clip(t - 5.0, 0.0, None)
-    watch = post.ConvergenceWatch(
+    watch = watches.ConvergenceWatch(
         tmp_path, rho_granular=1.0, phi_rho_s=1.0, tolerance=0.01, after=15.0, check_every=0.0
     )
     answers = {}
@@ -222,7 +223,7 @@ def test_a_start_up_overshoot_inside_the_band_is_left_out_of_the_fit(tmp_path):
     # once the rate has been in the band, overshoot and all, for 20 time units
     table = tmp_path / "postProcessing" / "grainVolume" / "0"
     table.mkdir(parents=True)
-    watch = post.ConvergenceWatch(tmp_path, rho_granular=1.0, phi_rho_s=1.0, tolerance=0.01, check_every=0.0)
+    watch = watches.ConvergenceWatch(tmp_path, rho_granular=1.0, phi_rho_s=1.0, tolerance=0.01, check_every=0.0)
     stops = []
     for s in np.arange(30.0, 61.0, 5.0):
         upto = t <= s
@@ -260,7 +261,7 @@ def test_noise_or_an_approach_from_below_leaves_the_window_whole():
 def _watch_stops(tmp_path, t, mass, after, ends):
     table = tmp_path / "postProcessing" / "grainVolume" / "0"
     table.mkdir(parents=True, exist_ok=True)
-    watch = post.ConvergenceWatch(tmp_path, rho_granular=1.0, phi_rho_s=1.0, tolerance=0.01, after=after)
+    watch = watches.ConvergenceWatch(tmp_path, rho_granular=1.0, phi_rho_s=1.0, tolerance=0.01, after=after)
     for end in ends:
         upto = t <= end
         np.savetxt(table / "volFieldValue.dat", np.column_stack((t[upto], mass[upto])))
@@ -313,3 +314,15 @@ def test_cell_count_reads_the_mesh(tmp_path, foam_env):
     narrow = {"silo": dict(NARROW_SILO), "insert": {"shape": "none"}, "mesh": {"cells_across": 40}}
     folder = case.write_case(config.from_mapping(narrow), tmp_path / "case")
     assert cell_count(folder) == cell_volumes(folder).size > 0
+
+
+def test_a_resumed_run_keeps_the_longer_time_names_openfoam_wrote(tmp_path):
+    # OpenFOAM raised timePrecision from 8 to 10 during a spin-up with fine
+    # steps and wrote 22.82352941; at 8 digits the restart looked for 22.823529
+    (tmp_path / "system").mkdir()
+    control = tmp_path / "system" / "controlDict"
+    control.write_text("FoamFile { version 2.0; class dictionary; object controlDict; }\ntimePrecision 8;\n")
+    case.keep_time_name(tmp_path, "20")
+    assert FoamFile(control)["timePrecision"] == 8
+    case.keep_time_name(tmp_path, "22.82352941")
+    assert FoamFile(control)["timePrecision"] == 10
