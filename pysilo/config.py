@@ -296,14 +296,22 @@ class RunConfig:
         } | ({"material": self.material.to_mapping()} if self.material else {})
 
 
+def set_dotted(data: dict[str, Any], key: str, value: Any, what: str = "key") -> None:
+    """Set `section.name` (a study's grid key, an optimiser's space key, the
+    command line's --set) to `value` in a configuration mapping."""
+    section, dot, name = key.strip().partition(".")
+    if not dot or not section or not name or "." in name:
+        raise ConfigError(f"{what} {key!r} must be section.name, e.g. insert.width")
+    data.setdefault(section, {})[name] = value
+
+
 def apply_setting(data: dict[str, Any], item: str) -> None:
     """Set `section.name=value` (the command line's --set) in a configuration
     mapping, the value read as YAML (numbers, lists, null)."""
     key, sep, text = item.partition("=")
     if not sep or key.count(".") != 1:
         raise ConfigError(f"--set {item!r}: expected section.name=value, e.g. insert.width=12")
-    section, _, name = key.strip().partition(".")
-    data.setdefault(section, {})[name] = yaml.safe_load(text)
+    set_dotted(data, key, yaml.safe_load(text), "--set")
 
 
 def from_mapping(data: Mapping[str, Any]) -> RunConfig:

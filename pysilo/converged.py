@@ -19,7 +19,6 @@ import statistics
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from . import case as case_module
 from . import mesh_error, pipeline, run
 from . import results as results_module
 from .config import ConfigError, RunConfig
@@ -143,7 +142,7 @@ def check(config: RunConfig) -> None:
 def _one(config: RunConfig, folder: Path, *, ranks: int | None, force: bool, progress: bool) -> MeshRun:
     """Run (or reuse, or resume) one mesh of the pair in `folder`."""
     if force or not results_module.has_results(folder):
-        resume = (folder / case_module.CONFIG_NAME).is_file() and run.has_results(folder) and not force
+        resume = run.can_resume(folder) and not force
         silo = pipeline.run_silo(
             None if resume else config, folder, ranks=ranks, resume=resume, force=force, progress=progress
         )

@@ -12,6 +12,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from .markdown import table as markdown_table
+
 #: a case's ratio departs from the others' mean by more than this many of its
 #: own standard uncertainties: it breaks the pattern
 OUTLIER_SCORE = 3.0
@@ -92,42 +94,34 @@ def _shared(row: pd.Series, cost: str, unit: str = "") -> str:
 
 def markdown(done: pd.DataFrame, per_case: pd.DataFrame, summary: pd.DataFrame, keys: list[str]) -> str:
     """The cases, the ratios and their spread as Markdown tables, for docs/."""
-    lines = [
-        "| " + " | ".join(keys) + " | model | Q | +- | dt error | mesh error | static | above insert"
-        " | elsewhere | wall time | steps | cells |",
-        "|" + "---|" * (len(keys) + 11),
-    ]
-    for _, row in done.sort_values([*keys, "model"]).iterrows():
-        lines.append(
-            "| "
-            + " | ".join(str(row[k]) for k in keys)
-            + f" | {row.model} | {row.Q:.3f} | {row.Q_uncertainty:.3f}"
-            + f" | {_percent(row.get('Q_dt_error'))} | {_percent(row.get('Q_mesh_error'))}"
-            + f" | {row.static_fraction:.4f} | {row.static_above_insert:.4f} | {row.static_rest:.4f}"
-            + f" | {row.wall_time:.0f} s{_shared(row, 'wall_time', ' s')} | {row.steps:.0f}{_shared(row, 'steps')}"
-            + f" | {row.cells:.0f} |"
-        )
-    lines += [
-        "",
-        "| " + " | ".join(keys) + " | model | Q | Q base | Q / Q base | static above, change | elsewhere, change |",
-        "|" + "---|" * (len(keys) + 6),
-    ]
-    for _, row in per_case.iterrows():
-        lines.append(
-            "| "
-            + " | ".join(str(row[k]) for k in keys)
-            + f" | {row.model} | {row.Q:.3f} | {row.Q_base:.3f}"
-            + f" | {row.Q_ratio:.4f} +- {row.Q_ratio_uncertainty:.4f}"
-            + f" | {row.static_above_insert_change:+.3f} | {row.static_rest_change:+.3f} |"
-        )
-    lines += [
-        "",
-        "| model | cases | mean Q / Q base | std across cases | median uncertainty | furthest case (score) |",
-        "|---|---|---|---|---|---|",
-    ]
-    for _, row in summary.iterrows():
-        lines.append(
-            f"| {row.model} | {row.cases} | {row.Q_ratio_mean:.4f} | {row.Q_ratio_std:.4f}"
-            f" | {row.Q_ratio_median_uncertainty:.4f} | {row.furthest} ({row.furthest_score:.1f}) |"
-        )
+    cases = markdown_table(
+        [*keys, "model", "Q", "+-", "dt error", "mesh error", "static", "above insert", "elsewhere", "wall time"]
+        + ["steps", "cells"],
+        (
+            [*(row[k] for k in keys), row.model, f"{row.Q:.3f}", f"{row.Q_uncertainty:.3f}"]
+            + [_percent(row.get("Q_dt_error")), _percent(row.get("Q_mesh_error"))]
+            + [f"{row.static_fraction:.4f}", f"{row.static_above_insert:.4f}", f"{row.static_rest:.4f}"]
+            + [f"{row.wall_time:.0f} s{_shared(row, 'wall_time', ' s')}", f"{row.steps:.0f}{_shared(row, 'steps')}"]
+            + [f"{row.cells:.0f}"]
+            for _, row in done.sort_values([*keys, "model"]).iterrows()
+        ),
+    )
+    ratios = markdown_table(
+        [*keys, "model", "Q", "Q base", "Q / Q base", "static above, change", "elsewhere, change"],
+        (
+            [*(row[k] for k in keys), row.model, f"{row.Q:.3f}", f"{row.Q_base:.3f}"]
+            + [f"{row.Q_ratio:.4f} +- {row.Q_ratio_uncertainty:.4f}"]
+            + [f"{row.static_above_insert_change:+.3f}", f"{row.static_rest_change:+.3f}"]
+            for _, row in per_case.iterrows()
+        ),
+    )
+    spread = markdown_table(
+        ["model", "cases", "mean Q / Q base", "std across cases", "median uncertainty", "furthest case (score)"],
+        (
+            [row.model, row.cases, f"{row.Q_ratio_mean:.4f}", f"{row.Q_ratio_std:.4f}"]
+            + [f"{row.Q_ratio_median_uncertainty:.4f}", f"{row.furthest} ({row.furthest_score:.1f})"]
+            for _, row in summary.iterrows()
+        ),
+    )
+    lines = [*cases, "", *ratios, "", *spread]
     return "\n".join(lines) + "\n"

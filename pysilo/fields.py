@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import warnings
 from pathlib import Path
 
@@ -44,7 +45,7 @@ def read_field(case: Path, name: str, time: str) -> NDArray[np.float64]:
     if not path.is_file():
         raise FileNotFoundError(f"field {path} does not exist")
     values = FoamFieldFile(path).internal_field
-    n_cells = _cell_count(case)
+    n_cells = cell_count(case)
     array = np.asarray(values, dtype=float)
     if array.ndim == 0:
         array = np.full(n_cells, float(array))
@@ -109,13 +110,15 @@ def function_object_table(case: Path, name: str) -> NDArray[np.float64]:
     return rows[::-1][last]
 
 
-def _cell_count(case: Path) -> int:
-    owner = FoamFieldFile(Path(case) / "constant" / "polyMesh" / "owner")
-    note = owner.get(("FoamFile", "note"), "")
-    for token in str(note).split():
-        if token.startswith("nCells:"):
-            return int(token.split(":")[1])
-    raise ValueError(f"cannot read the cell count from {case}/constant/polyMesh/owner")
+def cell_count(case: Path) -> int:
+    """The cells of a meshed case, from the header of its owner list (read
+    alone: the list itself can hold millions of labels)."""
+    with open(Path(case) / "constant" / "polyMesh" / "owner", "rb") as owner:
+        header = owner.read(2000).decode("ascii", errors="replace")
+    found = re.search(r"nCells:\s*(\d+)", header)
+    if not found:
+        raise ValueError(f"cannot read the cell count from {case}/constant/polyMesh/owner")
+    return int(found.group(1))
 
 
 def grain_mass_table(case: Path, rho_granular: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -13,7 +13,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-SHAPES = ("none", "diamond", "square", "circle", "triangle_up", "triangle_down", "polygon")
+#: The shapes drawn from a width and a height (a study's shapes)
+BUILT_IN_SHAPES = ("none", "diamond", "square", "circle", "triangle_up", "triangle_down")
+#: and a user's polygon (insert.vertices)
+SHAPES = (*BUILT_IN_SHAPES, "polygon")
 #: The reference orifice width W (docs/model.md); inserts default to sizes in W.
 REFERENCE_ORIFICE = 9.375
 MIN_CELLS_ACROSS_ORIFICE = 8
@@ -311,15 +314,17 @@ class Insert:
         if abs(_signed_area(pts)) <= 1e-12 * max(np.ptp(pts, axis=0).max(), 1.0) ** 2:
             raise GeometryError("insert.vertices enclose no area")
         n = len(pts)
-        for i in range(n):
-            for j in range(i + 1, n):
-                if j == i + 1 or (i == 0 and j == n - 1):
-                    continue
-                if _segments_cross(pts[i], pts[(i + 1) % n], pts[j], pts[(j + 1) % n]):
-                    raise GeometryError(
-                        f"insert.vertices: edges {i}-{(i + 1) % n} and {j}-{(j + 1) % n} "
-                        "cross; the outline must not intersect itself"
-                    )
+        ends = np.roll(pts, -1, axis=0)
+        crossing = segments_cross(pts[:, None], ends[:, None], pts[None, :], ends[None, :])
+        # neighbouring edges share a corner and do not count
+        crossing &= np.triu(np.ones((n, n), dtype=bool), 2)
+        crossing[0, n - 1] = False
+        if crossing.any():
+            i, j = (int(k) for k in np.argwhere(crossing)[0])
+            raise GeometryError(
+                f"insert.vertices: edges {i}-{(i + 1) % n} and {j}-{(j + 1) % n} "
+                "cross; the outline must not intersect itself"
+            )
 
 
 @dataclass(frozen=True)
@@ -426,12 +431,7 @@ def outlines_overlap(a: NDArray[np.float64], b: NDArray[np.float64]) -> bool:
     p, p2 = a, np.roll(a, -1, axis=0)
     q, q2 = b, np.roll(b, -1, axis=0)
 
-    def orient(o, e, c):
-        return (e[..., 0] - o[..., 0]) * (c[..., 1] - o[..., 1]) - (e[..., 1] - o[..., 1]) * (c[..., 0] - o[..., 0])
-
-    P, P2, Q, Q2 = p[:, None], p2[:, None], q[None, :], q2[None, :]
-    crossing = (orient(Q, Q2, P) * orient(Q, Q2, P2) < 0) & (orient(P, P2, Q) * orient(P, P2, Q2) < 0)
-    if crossing.any():
+    if segments_cross(p[:, None], p2[:, None], q[None, :], q2[None, :]).any():
         return True
     return _inside(a[0], b) or _inside(b[0], a)
 
@@ -483,10 +483,12 @@ def _overlaps(a0: float, a1: float, b0: float, b1: float) -> bool:
     return a0 < b1 and b0 < a1
 
 
-def _segments_cross(p1, p2, q1, q2) -> bool:
-    def orient(a, b, c) -> float:
-        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+def turn(o: NDArray[np.float64], a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Twice the signed area of the triangle o, a, b (points in the last
+    axis, broadcast over the others): > 0 where o -> a -> b turns left."""
+    return (a[..., 0] - o[..., 0]) * (b[..., 1] - o[..., 1]) - (a[..., 1] - o[..., 1]) * (b[..., 0] - o[..., 0])
 
-    d1, d2 = orient(q1, q2, p1), orient(q1, q2, p2)
-    d3, d4 = orient(p1, p2, q1), orient(p1, p2, q2)
-    return (d1 * d2 < 0) and (d3 * d4 < 0)
+
+def segments_cross(p1: NDArray, p2: NDArray, q1: NDArray, q2: NDArray) -> NDArray[np.bool_]:
+    """Whether segment p1-p2 crosses q1-q2 (strictly, broadcast as turn)."""
+    return (turn(q1, q2, p1) * turn(q1, q2, p2) < 0) & (turn(p1, p2, q1) * turn(p1, p2, q2) < 0)

@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from . import foam
 from .fields import cell_volumes
-from .geometry import WEDGE_ANGLE, GeometryError, Scene, cell_size, mirrored
+from .geometry import WEDGE_ANGLE, GeometryError, Scene, cell_size, mirrored, turn
 
 MAX_EDGE_LEVELS = 4
 #: The least gap between two inserts, in cells of the bulk: snappyHexMesh
@@ -289,16 +289,6 @@ def resolve_half(scene: Scene, settings: MeshSettings) -> MeshSettings:
     return replace(settings, half=half)
 
 
-def cell_count(case: Path) -> int:
-    """The cells of a meshed case, from the header of its owner list."""
-    with open(Path(case) / "constant" / "polyMesh" / "owner", "rb") as owner:
-        header = owner.read(2000).decode("ascii", errors="replace")
-    found = re.search(r"nCells:\s*(\d+)", header)
-    if not found:
-        raise GeometryError(f"{case}: no cell count in constant/polyMesh/owner")
-    return int(found.group(1))
-
-
 def write_surfaces(scene: Scene, folder: Path, thickness: float) -> list[Path]:
     """The insert (insert.stl) and the solids under the hopper walls
     (hopper.stl), each a closed STL prism through (and beyond) the mesh's
@@ -426,9 +416,6 @@ def _triangulate(outline: NDArray[np.float64]) -> list[tuple[int, int, int]]:
     remaining = list(range(len(outline)))
     triangles: list[tuple[int, int, int]] = []
 
-    def cross(o, a, b) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
     guard = 0
     while len(remaining) > 3:
         guard += 1
@@ -437,14 +424,14 @@ def _triangulate(outline: NDArray[np.float64]) -> list[tuple[int, int, int]]:
         for idx in range(len(remaining)):
             i, j, k = remaining[idx - 1], remaining[idx], remaining[(idx + 1) % len(remaining)]
             a, b, c = outline[i], outline[j], outline[k]
-            if cross(a, b, c) <= 0:
+            if turn(a, b, c) <= 0:
                 continue  # reflex or degenerate corner
             inside = False
             for m in remaining:
                 if m in (i, j, k):
                     continue
                 p = outline[m]
-                if cross(a, b, p) >= 0 and cross(b, c, p) >= 0 and cross(c, a, p) >= 0:
+                if turn(a, b, p) >= 0 and turn(b, c, p) >= 0 and turn(c, a, p) >= 0:
                     inside = True
                     break
             if not inside:

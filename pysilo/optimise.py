@@ -84,7 +84,7 @@ class Optimisation:
         """The trial's case; ConfigError if the design is refused."""
         data = copy.deepcopy(self.base)
         for key, value in parameters.items():
-            study_module.set_dotted(data, key, value)
+            config_module.set_dotted(data, key, value, "space key")
         self._check(config_module.from_mapping(data))
         return CaseSpec(trial_id(number), dict(parameters), data, self.converged)
 

@@ -13,7 +13,7 @@ from . import case as case_module
 from . import config as config_module
 from . import post, run, watches
 from .config import ConfigError, RunConfig
-from .mesh import cell_count
+from .fields import cell_count
 from .results import Results
 
 
@@ -96,7 +96,7 @@ def run_spin_up(config: RunConfig, folder: Path | str, *, ranks: int = 1, progre
         return done
     if config.spin_up_time <= 0:  # base, "auto", or none
         raise ConfigError(f"run.spin_up = {config.spin_up!r}: a shared spin-up needs a fixed time > 0")
-    resume = (folder / case_module.CONFIG_NAME).is_file() and run.has_results(folder)
+    resume = run.can_resume(folder)
     if not resume:
         case_module.write_case(case_module.spin_up_config(config), folder, force=True)
     record = run.run_configured(folder, ranks=ranks, resume=resume, progress=progress)

@@ -1,9 +1,14 @@
-"""An HTML report of a study: its table (with cost columns) and figures."""
+"""An HTML report of a study: its table (with cost columns) and figures.
+
+The page is templates/report/index.html, rendered by Jinja2 (which escapes
+every text) from plain sections: a heading, a paragraph, tables, a figure
+or a gallery of the cases' pictures.
+"""
 
 from __future__ import annotations
 
-import html
 import shutil
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +17,19 @@ from matplotlib.figure import Figure
 
 from . import extensions, optimise
 from .study import shown_columns
+from .templating import render_page
+
+
+@dataclass
+class Section:
+    """One part of the report's page; `tables` are pandas' own HTML."""
+
+    heading: str = ""
+    text: str = ""
+    tables: list[str] = field(default_factory=list)
+    figure: str = ""
+    caption: str = ""
+    gallery: list[tuple[str, str]] = field(default_factory=list)
 
 
 def build_report(directory: Path) -> Path:
@@ -25,10 +43,12 @@ def build_report(directory: Path) -> Path:
     out = directory / "report"
     out.mkdir(parents=True, exist_ok=True)
     if optimise.is_optimisation(directory):
-        return _page(out, "pysilo optimisation", _optimisation_sections(directory, table, out))
+        optimisation = optimise.load_optimisation(directory / "optimisation.yaml")
+        sections = _optimisation_sections(optimisation, directory, table, out)
+        return _page(out, "pysilo optimisation", f"Optimisation {optimisation.name}", sections)
     done = table[table.status == "completed"]
     varying = _varying_parameters(table)
-    sections = [f"<h1>Study {html.escape(directory.name)}</h1>", _table_html(table, ("case", *varying))]
+    sections = [_table_section(table, ("case", *varying))]
 
     if not done.empty:
         names = _labels(done, varying)
@@ -80,31 +100,24 @@ def build_report(directory: Path) -> Path:
         cases = [(row.case, directory / "cases" / row.case) for _, row in done.iterrows()]
         sections.append(_gallery(cases, ("velocity", "pressure", "static"), out, "Velocity, pressure and static zones"))
 
-    return _page(out, "pysilo study", sections)
+    return _page(out, "pysilo study", f"Study {directory.name}", [s for s in sections if s is not None])
 
 
-def _page(out: Path, title: str, sections: list[str]) -> Path:
+def _page(out: Path, title: str, heading: str, sections: list[Section]) -> Path:
     page = out / "index.html"
-    page.write_text(
-        f"<!doctype html><html><head><meta charset='utf-8'><title>{title}</title>"
-        "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
-        "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}"
-        "</style></head><body>" + "\n".join(sections) + "</body></html>\n"
-    )
+    page.write_text(render_page("report/index.html", title=title, heading=heading, sections=sections))
     return page
 
 
-def _optimisation_sections(directory: Path, table: pd.DataFrame, out: Path) -> list[str]:
+def _optimisation_sections(
+    optimisation: optimise.Optimisation, directory: Path, table: pd.DataFrame, out: Path
+) -> list[Section]:
     """Every trial on the Q / static-fraction plane with the best designs (or
     the Pareto front), the best so far against the trials, each parameter's
     importance, and the best designs' pictures beside the no-insert silo's."""
-    optimisation = optimise.load_optimisation(directory / "optimisation.yaml")
     goal = optimisation.goal
     keys = [d.key for d in optimisation.space]
-    sections = [
-        f"<h1>Optimisation {html.escape(optimisation.name)}</h1>",
-        _table_html(table, ("trial", *keys, "state", "Q_ratio", "feasible")),
-    ]
+    sections = [_table_section(table, ("trial", *keys, "state", "Q_ratio", "feasible"))]
     reference = table[table.trial < 0]
     trials = table[(table.trial >= 0) & (table.status == "completed")]
     best = optimise.best(table, goal)
@@ -154,20 +167,20 @@ def _optimisation_sections(directory: Path, table: pd.DataFrame, out: Path) -> l
     folders = [("no insert", directory / optimise.REFERENCE)]
     folders += [(f"trial {int(row.trial)}", directory / "trials" / row.case) for _, row in best.head(3).iterrows()]
     sections.append(_gallery(folders, ("velocity", "static"), out, "The best designs beside the no-insert silo"))
-    return sections
+    return [s for s in sections if s is not None]
 
 
-def _gallery(cases: list[tuple[str, Path]], kinds: tuple[str, ...], out: Path, title: str) -> str:
-    """The cases' pictures (label, case folder), copied beside the page; empty without any."""
-    panels = []
+def _gallery(cases: list[tuple[str, Path]], kinds: tuple[str, ...], out: Path, title: str) -> Section | None:
+    """The cases' pictures (label, case folder), copied beside the page; None without any."""
+    pictures = []
     for label, folder in cases:
         for kind in kinds:
             source = folder / "pictures" / f"{kind}.png"
             if source.is_file():
                 target = out / f"{folder.name}_{kind}.png"
                 shutil.copyfile(source, target)
-                panels.append(f'<img src="{target.name}" alt="{kind}, {html.escape(str(label))}" width="320">')
-    return f"<h2>{html.escape(title)}</h2><div>" + "".join(panels) + "</div>" if panels else ""
+                pictures.append((target.name, f"{kind}, {label}"))
+    return Section(heading=title, gallery=pictures) if pictures else None
 
 
 def _edges(centres: np.ndarray) -> np.ndarray:
@@ -189,7 +202,7 @@ def _labels(rows: pd.DataFrame, varying: list[str]) -> list[str]:
     return [" ".join(str(row[v]) for v in varying) for _, row in rows.iterrows()]
 
 
-def _against_base(done: pd.DataFrame, others: list[str], out: Path) -> list[str]:
+def _against_base(done: pd.DataFrame, others: list[str], out: Path) -> list[Section]:
     """Each extension's Q and static fraction against the base model's for the
     same case, with the x = y line."""
     base = done[done.model == "base"]
@@ -227,22 +240,27 @@ def _against_base(done: pd.DataFrame, others: list[str], out: Path) -> list[str]
         summary.to_csv(out / "extension_spread.csv", index=False)
         (out / "extensions.md").write_text(extensions.markdown(done, per_case, summary, keys))
         sections.append(
-            "<h2>Each extension against the base model</h2><p>Q / Q_base per case with its uncertainty "
-            "from both fits, and the change of the static fractions; across cases, the ratio's mean and "
-            "spread, and the case furthest from the rest: its distance from their mean in its combined "
-            f"uncertainty (the pattern holds below {extensions.OUTLIER_SCORE:g}). Also in "
-            "extension_ratios.csv, extension_spread.csv and extensions.md.</p>"
-            + per_case.to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="")
-            + summary.to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="")
+            Section(
+                heading="Each extension against the base model",
+                text="Q / Q_base per case with its uncertainty from both fits, and the change of the static "
+                "fractions; across cases, the ratio's mean and spread, and the case furthest from the rest: its "
+                "distance from their mean in its combined uncertainty (the pattern holds below "
+                f"{extensions.OUTLIER_SCORE:g}). Also in extension_ratios.csv, extension_spread.csv and "
+                "extensions.md.",
+                tables=[_html_table(per_case), _html_table(summary)],
+            )
         )
     return sections
 
 
-def _table_html(table: pd.DataFrame, first: tuple[str, ...]) -> str:
-    columns = shown_columns(table, first=first)
-    body = table[columns].to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="")
-    return (
-        "<h2>Cases</h2><p>Cost: wall time (s), time steps and cells of each run; shared_spin_up_wall_time "
+def _html_table(table: pd.DataFrame) -> str:
+    return table.to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="")
+
+
+def _table_section(table: pd.DataFrame, first: tuple[str, ...]) -> Section:
+    return Section(
+        heading="Cases",
+        text="Cost: wall time (s), time steps and cells of each run; shared_spin_up_wall_time "
         "and shared_spin_up_steps are those of a base-model spin-up that the case continued and that "
         "ran once for all the cases of its scene, not counted in its own. "
         "Error: Q_uncertainty is the fit's; Q_mesh_error is Q's estimated relative distance from the "
@@ -250,11 +268,11 @@ def _table_html(table: pd.DataFrame, first: tuple[str, ...]) -> str:
         "Q_converged the Q it implies, and mesh_error_note what the estimate rests on or why the case has "
         "none; Q_dt_error is Q's signed relative distance from its dt -> 0 value at that "
         "resolution and maximum dt, as benchmarks/timestep_study.py measured it for the reference "
-        "silo without insert (docs/validation/timestep-study.md), empty where not measured.</p>" + body
+        "silo without insert (docs/validation/timestep-study.md), empty where not measured.",
+        tables=[_html_table(table[shown_columns(table, first=first)])],
     )
 
 
-def _figure(fig, path: Path, caption: str) -> str:
+def _figure(fig, path: Path, caption: str) -> Section:
     fig.savefig(path, dpi=110, bbox_inches="tight")
-    text = html.escape(caption)
-    return f'<figure><img src="{path.name}" alt="{text}"><figcaption>{text}</figcaption></figure>'
+    return Section(figure=path.name, caption=caption)

@@ -60,8 +60,14 @@ class RunRecord:
         return asdict(self)
 
 
-def has_results(case: Path) -> bool:
+def has_run(case: Path) -> bool:
+    """The solver has written a time after 0 in `case`."""
     return any(float(t) > 0 for t in times(case))
+
+
+def can_resume(case: Path) -> bool:
+    """`case` is a pysilo case the solver has run in: a run can continue it."""
+    return (Path(case) / case_module.CONFIG_NAME).is_file() and has_run(case)
 
 
 def prepare_resume(case: Path) -> str:
@@ -98,7 +104,7 @@ def run_case(
     case = Path(case)
     if not isinstance(ranks, int) or ranks < 1:
         raise ValueError(f"ranks = {ranks!r} must be a whole number >= 1")
-    if has_results(case) and not resume:
+    if has_run(case) and not resume:
         raise FileExistsError(
             f"case {case} already holds results (times {', '.join(times(case)[1:])}); "
             "pass resume=True (--resume) to continue or force (--force) to start again"

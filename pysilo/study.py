@@ -32,6 +32,7 @@ from . import pipeline, run
 from . import results as results_module
 from .config import MODELS
 from .execution import Cases
+from .geometry import BUILT_IN_SHAPES
 from .mesh_error import estimate as estimate_mesh_error
 from .mesh_error import known_dt_error, measured_scene
 from .numerics import DILATANT_MODELS, NONLOCAL_MODELS, silo_numerics
@@ -39,7 +40,6 @@ from .progress import CaseProgress
 from .results import Results
 from .rheology import MuIParameters
 
-SHAPES = ["none", "diamond", "square", "circle", "triangle_up", "triangle_down"]
 #: The base-model time before an extension takes over: from rest the capped
 #: nonlocal model creeps, from a flowing state it flows (docs/extensions.md)
 SPIN_UP = 15.0
@@ -49,11 +49,11 @@ def preset(name: str) -> dict[str, Any]:
     """A study's preset grid (docs/model.md). The extensions start after a
     base-model spin-up."""
     presets: dict[str, dict[str, Any]] = {
-        "shapes": {"base": {}, "grid": {"insert.shape": SHAPES}},
+        "shapes": {"base": {}, "grid": {"insert.shape": list(BUILT_IN_SHAPES)}},
         # the extensions start from the base model's flow (run.spin_up)
         "extensions": {
             "base": {"run": {"spin_up": SPIN_UP}},
-            "grid": {"insert.shape": SHAPES, "run.model": list(MODELS)},
+            "grid": {"insert.shape": list(BUILT_IN_SHAPES), "run.model": list(MODELS)},
         },
         "sizes": {
             "base": {"insert": {"shape": "diamond", "top": None}, "run": {"spin_up": SPIN_UP}},
@@ -107,7 +107,7 @@ class Study:
         for parameters in self.parameter_sets():
             data = copy.deepcopy(self.base)
             for key, value in parameters.items():
-                set_dotted(data, key, value)
+                config_module.set_dotted(data, key, value, "grid key")
             configured = config_module.from_mapping(data)  # every case is valid before any runs
             if self.converged:
                 converged_module.check(configured)
@@ -151,7 +151,7 @@ def load_study(name_or_path: str, overrides: Mapping[str, Any] | None = None) ->
             raise config_module.ConfigError(f"study file {path}: cases must be a non-empty list")
         study = Study(data.get("name", path.stem), data.get("base", {}), grid, explicit, data.get("converged", False))
     for key, value in (overrides or {}).items():
-        set_dotted(study.base, key, value)
+        config_module.set_dotted(study.base, key, value, "--set")
     return study
 
 
@@ -247,7 +247,7 @@ def run_one(spec: CaseSpec, folder: Path, ranks: int = 1, spin_up: SpinUp | None
         if spec.converged:
             converged_module.run_converged(config_module.from_mapping(spec.config), folder, ranks=ranks, progress=False)
             return case_row(spec, results_module.load(folder), folder)
-        resume = (folder / case_module.CONFIG_NAME).is_file() and run.has_results(folder)
+        resume = run.can_resume(folder)
         if not resume and spin_up is not None and spin_up.reason is not None:
             raise RuntimeError(f"its shared spin-up {spin_up.folder} failed: {spin_up.reason}")
         silo = pipeline.run_silo(
@@ -486,13 +486,6 @@ def _used_parameters(rheology: MuIParameters, model: str) -> dict[str, Any]:
     )
     values = dataclasses.asdict(rheology)
     return {key: value for key, value in values.items() if key not in unused}
-
-
-def set_dotted(data: dict[str, Any], key: str, value: Any) -> None:
-    parts = key.split(".")
-    if len(parts) != 2:
-        raise config_module.ConfigError(f"grid key {key!r} must be section.name, e.g. insert.shape")
-    data.setdefault(parts[0], {})[parts[1]] = value
 
 
 def _case_id(parameters: Mapping[str, Any]) -> str:

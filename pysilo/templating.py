@@ -60,3 +60,15 @@ def render_case(layers: str | Path | Sequence[str | Path], case: Path, values: M
         target.write_text(text)
         shutil.copymode(path, target)
     return case
+
+
+def render_page(template: str, **values: Any) -> str:
+    """An HTML page from `templates/<template>`, every text escaped."""
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(TEMPLATES_DIR),
+        undefined=jinja2.StrictUndefined,
+        autoescape=True,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    return env.get_template(template).render(**values)
