@@ -135,7 +135,8 @@ def _rung_row(rung: Rung) -> dict | None:
 
 def richardson(q0: float, q1: float, q2: float) -> tuple[float, float] | None:
     """The converged Q and observed order of three meshes halving their
-    smallest cell (coarsest first), or None where not monotone."""
+    smallest cell (coarsest first), or None where the three do not converge
+    (not monotone, or the second step no smaller than the first)."""
     d10, d21 = q1 - q0, q2 - q1
     if d10 == 0 or d21 / d10 <= 0 or d21 / d10 >= 1:
         return None
@@ -182,8 +183,15 @@ def main() -> int:
         elif set(EDGE_LEVELS) <= set(q.index):
             # three levels that do not converge monotonically: no converged
             # Q, and the scene stays out of the fit
-            table.loc[group.index, "reference"] = "not established: the three levels are not monotone"
-            summaries.append((name, math.nan, math.nan, math.nan, "not established: the levels are not monotone"))
+            steps = (q[1] - q[0], q[2] - q[1])
+            why = (
+                "the levels are not monotone"
+                if steps[0] * steps[1] <= 0
+                else f"the steps between the levels grow ({steps[0] / q[0]:+.1%}, {steps[1] / q[1]:+.1%}): the family "
+                "does not converge at these levels"
+            )
+            table.loc[group.index, "reference"] = f"not established: {why}"
+            summaries.append((name, math.nan, math.nan, math.nan, f"not established: {why}"))
             continue
         elif {0, 1} <= set(q.index) and orders:
             # a scene too costly for a third level: its two extrapolated at
@@ -212,7 +220,9 @@ def main() -> int:
         "is against the scene's converged Q below: three levels by Richardson; where a scene has two (a third "
         "level was not run for its cost), the two at the median of the three-level ladders' orders, with the "
         "spread over their range as its uncertainty. Role: the error model is fitted to the fit scenes and "
-        "checked on the held-out one.",
+        "checked on the held-out one. The dilatancy scene is the reference silo with the dilatancy model after "
+        f"its base-model spin-up (until the rate settles), to t = 40, Q over t in [{DILATANCY_WINDOW[0]:g}, "
+        f"{DILATANCY_WINDOW[1]:g}].",
         "",
         "| scene | role | edge levels | smallest cell / W | cells | steps | wall time (s) | Q (window) | "
         "Q (run) | +- | error |",

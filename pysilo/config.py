@@ -23,7 +23,7 @@ from typing import Any
 
 import yaml
 
-from . import units
+from . import schema, units
 from .geometry import WEDGE_ANGLE, GeometryError, Insert, Scene, Silo
 from .mesh import MeshSettings, mesh_values, resolve_half
 from .numerics import (
@@ -32,7 +32,6 @@ from .numerics import (
     ETA_AIR,
     MODELS,
     NONLOCAL_MODELS,
-    PRESSURE_SMOOTHERS,
     SILO_NUMERICS,
     Numerics,
     silo_numerics,
@@ -204,50 +203,9 @@ class RunConfig:
                 f"spin-up to 15 creeps at 1/40 of its rate); allowed: run.dilatancy_onset > 0 (default "
                 f"{BOTH_DILATANCY_ONSET:g}), a run.continuation > 0, or run.spin_up = 0"
             )
-        for name in ("mu_s", "dmu", "I_0", "d", "rho_s", "eta_max", "phi_max", "rho_air"):
-            value = getattr(self.rheology, name)
-            if not isinstance(value, (int, float)) or value <= 0:
-                raise ConfigError(f"rheology.{name} = {value!r} must be a positive number")
         r = self.rheology
-        if r.phi_max > 1:
-            raise ConfigError(f"rheology.phi_max = {r.phi_max} must be at most 1")
-        if not isinstance(r.phi_min, (int, float)) or not 0 < r.phi_min <= r.phi_max:
+        if not r.phi_min <= r.phi_max:
             raise ConfigError(f"rheology.phi_min = {r.phi_min!r} must be in (0, phi_max = {r.phi_max}]")
-        for name in ("phi_grad", "relaxation_strain", "dilatation_bound", "unresolved_layers", "A", "g_insert"):
-            value = getattr(r, name)
-            if not isinstance(value, (int, float)) or value < 0:
-                raise ConfigError(f"rheology.{name} = {value!r} must be a number >= 0")
-        for name in ("max_co", "max_alpha_co", "max_delta_t", "delta_t"):
-            value = getattr(self.numerics, name)
-            if not isinstance(value, (int, float)) or value <= 0:
-                raise ConfigError(f"numerics.{name} = {value!r} must be a positive number")
-        for name in ("n_correctors", "n_outer_correctors", "n_alpha_correctors"):
-            value = getattr(self.numerics, name)
-            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-                raise ConfigError(f"numerics.{name} = {value!r} must be a whole number >= 1")
-        if self.numerics.pressure_smoother not in PRESSURE_SMOOTHERS:
-            raise ConfigError(
-                f"numerics.pressure_smoother = {self.numerics.pressure_smoother!r} is not a GAMG smoother "
-                f"for the pressure; allowed: {', '.join(PRESSURE_SMOOTHERS)}"
-            )
-        tolerance = self.numerics.pressure_tolerance
-        if not isinstance(tolerance, (int, float)) or isinstance(tolerance, bool) or not 0 < tolerance < 1e-3:
-            raise ConfigError(f"numerics.pressure_tolerance = {tolerance!r} must be a number in (0, 1e-3)")
-        rel_tol = self.numerics.pressure_rel_tol
-        if not isinstance(rel_tol, (int, float)) or isinstance(rel_tol, bool) or not 0 <= rel_tol < 1:
-            raise ConfigError(f"numerics.pressure_rel_tol = {rel_tol!r} must be a number in [0, 1)")
-        bound = self.numerics.max_viscous_number
-        if bound is not None and (not isinstance(bound, (int, float)) or isinstance(bound, bool) or bound <= 0):
-            raise ConfigError(
-                f"numerics.max_viscous_number = {bound!r} must be a positive number, or null for no bound"
-            )
-        coefficient = self.numerics.ddt_phi_coeff
-        if coefficient is not None and (
-            not isinstance(coefficient, (int, float)) or isinstance(coefficient, bool) or not 0 <= coefficient <= 1
-        ):
-            raise ConfigError(
-                f"numerics.ddt_phi_coeff = {coefficient!r} must be a number in [0, 1], or null for OpenFOAM's own"
-            )
         return self
 
     def _check_rise(self, name: str, what: str, models: tuple[str, ...], at_zero: str) -> None:
@@ -456,6 +414,13 @@ def _check_keys(section: str, values: Mapping[str, Any], allowed: set[str]) -> N
 
 
 def _build(section: str, cls: type, values: Mapping[str, Any]):
+    """A section from its mapping: the schema's sections (numerics, mesh,
+    rheology) check each key's type and range; the geometry's, its own."""
+    if hasattr(cls, "__pydantic_fields__"):
+        try:
+            return schema.build(section, cls, values)
+        except schema.SchemaError as exc:
+            raise ConfigError(str(exc)) from None
     if not isinstance(values, Mapping):
         raise ConfigError(f"section {section} must be a mapping, got {values!r}")
     fields = {f.name: f for f in dataclasses.fields(cls)}

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +23,7 @@ from .fields import (
     times,
     write_internal_field,
 )
-from .numerics import ETA_AIR, Numerics, Output, transport_values
+from .numerics import ETA_AIR, INTERFOAM_NUMERICS, Numerics, Output, transport_values
 from .rheology import MuIParameters
 from .templating import render_case
 
@@ -59,7 +59,7 @@ def incline(
     air_depth: float = 5.0,
     end_time: float = 2000.0,
     params: MuIParameters = MuIParameters(),
-    numerics: Numerics = Numerics(max_co=0.5, max_delta_t=2.0, n_outer_correctors=2),
+    numerics: Numerics = replace(INTERFOAM_NUMERICS, max_delta_t=2.0, n_outer_correctors=2),
     solver: str = "granularInterFoam",
     n_x: int = 1,
     initial_shear_rate: float = 0.1,

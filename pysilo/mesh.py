@@ -19,14 +19,17 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Annotated
 
 import numpy as np
 from foamlib import FoamFile
 from numpy.typing import NDArray
+from pydantic import StrictBool
 
 from . import foam
 from .fields import cell_volumes
 from .geometry import WEDGE_ANGLE, GeometryError, Scene, cell_size, mirrored, turn
+from .schema import Whole, key, section
 
 MAX_EDGE_LEVELS = 4
 #: The least gap between two inserts, in cells of the bulk: snappyHexMesh
@@ -35,47 +38,43 @@ MAX_EDGE_LEVELS = 4
 MIN_INSERT_GAP_CELLS = 3
 
 
-@dataclass(frozen=True)
+@section
 class MeshSettings:
-    cells_across: int = 128
-    refinement: int = 1
-    """Levels of refinement next to the insert (each halves the cell size)."""
-    half: bool | None = None
-    """Mesh only the left half, with a symmetry plane on the axis. None (the
-    default): the half wherever the scene is its own mirror image in the axis
-    and the orifice's cells split at it (`half_domain_obstacle`); false forces
-    the full domain. Q and the static fractions are the whole silo's either way."""
-    orifice_refinement: int = 2
-    """Levels of refinement around the orifice (each halves the cell size), in
-    nested boxes: level l covers (1 + L - l) orifice widths either side of the
-    axis and twice that in height. The orifice is where the mesh error is:
-    at 128 across, 2 levels raise Q from 24.7 to 30.5 for 1.4 times the cells
-    (docs/accuracy.md)."""
-    edge_refinement: int = 0
-    """Further levels, each in a square around each of the orifice's two
-    edges, where the no-slip base meets the outflow and the stress is
-    singular: level k (1, 2, ...) beyond the orifice's boxes covers
-    W / 2**(k + 1) either side of the edge and as high above the base, so each
-    level adds about the same number of cells. Needs orifice_refinement >= 1."""
+    """The mesh of a silo: uniform cells across the width, refined next to
+    the inserts, in nested boxes at the orifice and around its two edges."""
+
+    cells_across: Annotated[int, Whole] = key(128, "uniform cells across the silo's width", ge=1)
+    refinement: Annotated[int, Whole] = key(
+        1, "levels of refinement next to the inserts (each halves the cell)", ge=0, le=4
+    )
+    half: StrictBool | None = key(
+        None,
+        "mesh only the left half, with a symmetry plane on the axis; Q, the static fractions and the pictures are "
+        "the whole silo's either way",
+        null="the half wherever the scene is its own mirror image and the orifice's cells split at the axis",
+    )
+    orifice_refinement: Annotated[int, Whole] = key(
+        2,
+        "levels in nested boxes at the orifice: level l covers (1 + L - l) orifice widths either side of the axis "
+        "and twice that in height (at 128 across, 2 levels raise Q from 24.7 to 30.5 for 1.4 times the cells)",
+        ge=0,
+        le=3,
+    )
+    edge_refinement: Annotated[int, Whole] = key(
+        0,
+        "further levels in squares around the orifice's two edges, where the no-slip base meets the outflow: level "
+        "k covers W / 2**(k + 1) either side of the edge; needs orifice_refinement >= 1",
+        ge=0,
+        le=MAX_EDGE_LEVELS,
+    )
 
     def validate(self) -> None:
-        if not isinstance(self.orifice_refinement, int) or not 0 <= self.orifice_refinement <= 3:
-            raise GeometryError(
-                f"mesh.orifice_refinement = {self.orifice_refinement!r} must be a whole number from 0 to 3"
-            )
-        if not isinstance(self.edge_refinement, int) or not 0 <= self.edge_refinement <= MAX_EDGE_LEVELS:
-            raise GeometryError(
-                f"mesh.edge_refinement = {self.edge_refinement!r} must be a whole number from 0 to {MAX_EDGE_LEVELS}"
-            )
+        """What relates the keys (each key's own range is checked on construction)."""
         if self.edge_refinement and not self.orifice_refinement:
             raise GeometryError(
                 f"mesh.edge_refinement = {self.edge_refinement} needs mesh.orifice_refinement >= 1 "
                 "(the edges' squares nest inside the orifice's boxes)"
             )
-        if self.half is not None and not isinstance(self.half, bool):
-            raise GeometryError(f"mesh.half = {self.half!r} must be true, false or null (automatic)")
-        if not isinstance(self.refinement, int) or not 0 <= self.refinement <= 4:
-            raise GeometryError(f"mesh.refinement = {self.refinement!r} must be a whole number from 0 to 4")
 
 
 def mesh_values(scene: Scene, settings: MeshSettings) -> dict[str, object]:

@@ -138,8 +138,9 @@ _NO_FAMILY = {
     "docs/extensions.md), so its mesh error cannot be estimated",
     "both": "the nonlocal fluidity has no converging mesh family (docs/extensions.md), so the mesh error of "
     "both cannot be estimated",
-    "dilatancy": "the dilatancy model's mesh family has not been run, so its mesh error is not estimated "
-    "(its Q rises with the orifice's refinement as the base model's does; docs/accuracy.md)",
+    "dilatancy": "the dilatancy model has no converging mesh family: on the reference silo its Q rises by 4.3% "
+    "and 6.6% over the first two edge levels (docs/validation/scene-ladders.md), so its mesh error cannot be "
+    "estimated",
 }
 
 

@@ -5,8 +5,12 @@ the one home of their defaults; the templates have none of their own."""
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Annotated, Literal, get_args
+
+from pydantic import StrictBool
 
 from .rheology import MuIParameters
+from .schema import Whole, key, section
 
 #: Air's dynamic viscosity in rho_s d sqrt(g d). The model leaves it open; real air
 #: is about 7e-5 for 1 mm grains of 2500 kg/m^3. 1e-3 is kept for a milder
@@ -15,54 +19,58 @@ ETA_AIR = 1e-3
 
 
 #: The GAMG smoothers offered for the pressure (fvSolution p_rgh)
-PRESSURE_SMOOTHERS = ("DIC", "GaussSeidel", "symGaussSeidel", "DICGaussSeidel")
+PressureSmoother = Literal["DIC", "GaussSeidel", "symGaussSeidel", "DICGaussSeidel"]
+PRESSURE_SMOOTHERS = get_args(PressureSmoother)
 
 
-@dataclass(frozen=True)
+@section
 class Numerics:
-    """PIMPLE and time-step settings of a run."""
+    """PIMPLE and time-step settings of a run; the defaults are a silo's
+    with the base model (silo_numerics: the extensions'), from
+    benchmarks/timestep_study.py (docs/solver.md): the momentum predictor off
+    (its implicit mu(I) stress jams the discharge at this step) and SIMPLEC,
+    whose Q at max dt 0.02 equals PISO's at 0.00125 in the reference silo.
+    The linear solvers are set for cost (docs/accuracy.md): two pressure
+    correctors, one MULES correction, a Gauss-Seidel-smoothed pressure whose
+    first corrector stops at a fifth of its initial residual; against three
+    correctors, two MULES corrections, DIC and 1%, they move the default
+    case's Q by -0.17%. The pressure stays at 1e-8: at 1e-7 the face flux's
+    divergence lets alpha overshoot 1 by 1e-4, against 2e-5."""
 
-    momentum_predictor: bool = True
-    n_outer_correctors: int = 1
-    n_correctors: int = 3
-    max_co: float = 0.5
-    max_alpha_co: float = 0.5
-    max_delta_t: float = 0.05
-    delta_t: float = 1e-3
-    adjust_time_step: bool = True
-    #: SIMPLEC in the pressure corrector (PIMPLE "consistent"): the pressure
-    #: equation takes the mobility 1/(A - H1) of a cell moving with its
-    #: neighbours instead of 1/A, which under the eta_max cap is about 260
-    #: times smaller at dt 0.02 and 128 across; PISO's pressure is then far
-    #: from the physical one and Q of the reference silo moves with dt
-    #: (docs/solver.md)
-    consistent: bool = False
-    #: The largest ratio of SIMPLEC's mobility to 1/A (pimpleFoam caps it at 10,
-    #: which under the cap undoes most of the gain)
-    consistent_max_ratio: float = 1e4
-    #: The bound on the viscous number dt*sum(nu |Sf| deltaCoeff)/V, about
-    #: 260 under the eta_max cap at dt 0.02 and 128 across: with the
-    #: predictor, 40 keeps its implicit mu(I) stress from jamming the flow
-    #: (docs/solver.md). None leaves the step unbounded.
-    max_viscous_number: float | None = None
-    #: The coupling coefficient of the face flux's time-derivative correction
-    #: (ddtCorr), in [0, 1]; None keeps OpenFOAM's, 1 - |phi - U_f.S|/|phi|,
-    #: with which a steady face flux moves with dt. 1 makes the steady flux
-    #: independent of dt; the models with the dilatancy, whose face flux
-    #: carries the dilatation, take it (docs/extensions.md)
-    ddt_phi_coeff: float | None = None
-    #: MULES corrections of the phase fraction after its implicit predictor
-    #: (fvSolution nAlphaCorr)
-    n_alpha_correctors: int = 2
-    #: The smoother of the pressure's GAMG solver (fvSolution p_rgh)
-    pressure_smoother: str = "DIC"
-    #: The pressure solves' absolute tolerance; the last of a step (p_rghFinal)
-    #: is solved to it, the correctors before it to pressure_rel_tol of their
-    #: initial residual at most
-    pressure_tolerance: float = 1e-8
-    #: The relative tolerance of the pressure correctors before the last of a
-    #: step (fvSolution p_rgh relTol); the last one goes to pressure_tolerance
-    pressure_rel_tol: float = 0.01
+    momentum_predictor: StrictBool = key(False, "solve the momentum equation before the pressure (PIMPLE)")
+    n_outer_correctors: Annotated[int, Whole] = key(1, "PIMPLE's outer correctors a step", ge=1)
+    n_correctors: Annotated[int, Whole] = key(2, "pressure correctors a step", ge=1)
+    max_co: float = key(0.5, "the largest Courant number a step may reach", gt=0)
+    max_alpha_co: float = key(0.5, "the largest Courant number of the interface", gt=0)
+    max_delta_t: float = key(0.02, "the largest step", gt=0)
+    delta_t: float = key(1e-3, "the first step (and every step without adjust_time_step)", gt=0)
+    adjust_time_step: StrictBool = key(True, "size the steps by max_co and max_delta_t")
+    consistent: StrictBool = key(
+        True,
+        "SIMPLEC in the pressure corrector: the mobility of a cell moving with its neighbours, which under "
+        "the eta_max cap is about 260 times that of PISO's 1/A at dt 0.02 and 128 across (docs/solver.md)",
+    )
+    consistent_max_ratio: float = key(
+        1e4, "the largest ratio of SIMPLEC's mobility to 1/A (pimpleFoam's 10 undoes most of the gain)", gt=0
+    )
+    max_viscous_number: float | None = key(
+        None, "a bound on the viscous number dt sum(nu |Sf| deltaCoeff)/V", gt=0, null="no bound"
+    )
+    ddt_phi_coeff: float | None = key(
+        None,
+        "the face flux's ddtCorr coefficient; 1 makes a steady flux independent of dt (the extensions take it)",
+        ge=0,
+        le=1,
+        null="OpenFOAM's own, 1 - |phi - U_f.S|/|phi|",
+    )
+    n_alpha_correctors: Annotated[int, Whole] = key(1, "MULES corrections of the phase fraction (nAlphaCorr)", ge=1)
+    pressure_smoother: PressureSmoother = key("GaussSeidel", "the smoother of the pressure's GAMG solver")
+    pressure_tolerance: float = key(
+        1e-8, "the pressure's absolute tolerance, to which the last corrector of a step solves", gt=0, lt=1e-3
+    )
+    pressure_rel_tol: float = key(
+        0.2, "the relative tolerance of the pressure correctors before the last of a step", ge=0, lt=1
+    )
 
     def values(self) -> dict[str, object]:
         return {
@@ -85,33 +93,25 @@ class Numerics:
         }
 
 
-#: The default numerics of silo runs, from benchmarks/timestep_study.py
-#: (docs/solver.md): the momentum predictor off (its implicit mu(I) stress
-#: jams the discharge at this step) and SIMPLEC, whose Q at max dt 0.02
-#: equals PISO's at 0.00125 in the reference silo. The linear solvers are
-#: set for cost (docs/accuracy.md): two pressure correctors, one MULES
-#: correction, a Gauss-Seidel-smoothed pressure whose first corrector stops
-#: at a fifth of its initial residual; against three correctors, two MULES
-#: corrections, DIC and 1%, they move the default case's Q by -0.17%.
-#: The pressure stays at 1e-8: at 1e-7 the face flux's divergence lets
-#: alpha overshoot 1 by 1e-4, against 2e-5.
+#: The default numerics of silo runs (the base model's)
+SILO_NUMERICS = Numerics()
+#: interFoam's own settings, for the solver's checks against known answers
+#: (the incline, the sheared layer, the collapsing column)
+INTERFOAM_NUMERICS = Numerics(
+    momentum_predictor=True,
+    n_correctors=3,
+    max_delta_t=0.05,
+    consistent=False,
+    n_alpha_correctors=2,
+    pressure_smoother="DIC",
+    pressure_rel_tol=0.01,
+)
+
 #: The Courant limit of a mesh refined at the orifice's edges
 #: (mesh.edge_refinement above 0), unless numerics.max_co is set: the edge
 #: family's Q converges in the step there, the default 0.5 is 1% to 5% low
 #: (docs/accuracy.md)
 EDGE_FAMILY_MAX_CO = 0.125
-
-SILO_NUMERICS = Numerics(
-    momentum_predictor=False,
-    max_co=0.5,
-    max_alpha_co=0.5,
-    max_delta_t=0.02,
-    consistent=True,
-    n_correctors=2,
-    n_alpha_correctors=1,
-    pressure_smoother="GaussSeidel",
-    pressure_rel_tol=0.2,
-)
 
 #: The default step of the models with the nonlocal fluidity: a Courant
 #: number of 0.04, and dt at most 0.01. Above a Courant number of about 0.05

@@ -291,13 +291,30 @@ def _optuna_study(optimisation: Optimisation, directory: Path):
     )
     # A resumed optimisation's sampler starts from a seed of its own: seeded
     # as the first run was, it would draw the first run's random designs again.
-    # constant_liar: designs asked for while others run keep away from them.
-    study.sampler = optuna.samplers.TPESampler(
-        seed=optimisation.seed + len(study.get_trials(deepcopy=False)),
-        n_startup_trials=optimisation.startup,
-        constant_liar=True,
-    )
+    study.sampler = make_sampler(optimisation.seed + len(study.get_trials(deepcopy=False)), optimisation.startup)
     return study
+
+
+#: The samplers benchmarks/sampler_landscape.py compares at equal budgets on
+#: the measured landscape of the diamond (docs/validation/optimiser-samplers.md)
+SAMPLERS = ("tpe", "random", "sobol")
+#: The optimiser's: the one that reached the grid's best with the fewest designs there
+SAMPLER = "tpe"
+
+
+def make_sampler(seed: int, startup: int, kind: str = SAMPLER):
+    """An optuna sampler of `kind` (SAMPLERS); TPE draws `startup` random
+    designs before it models the others."""
+    import optuna
+
+    if kind == "tpe":
+        # constant_liar: designs asked for while others run keep away from them
+        return optuna.samplers.TPESampler(seed=seed, n_startup_trials=startup, constant_liar=True)
+    if kind == "random":
+        return optuna.samplers.RandomSampler(seed=seed)
+    if kind == "sobol":
+        return optuna.samplers.QMCSampler(qmc_type="sobol", scramble=True, seed=seed)
+    raise ValueError(f"sampler {kind!r} is unknown; allowed: {', '.join(SAMPLERS)}")
 
 
 def _distributions(space: list[Dimension]) -> dict[str, Any]:

@@ -6,40 +6,41 @@ two against each other. All quantities are in the units of docs/model.md.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .schema import key, section
 
-@dataclass(frozen=True)
+
+@section
 class MuIParameters:
-    """Coefficients of the rheology (defaults: docs/model.md).
+    """Coefficients of the rheology (docs/model.md), in grain diameters d,
+    the grains' density rho_s and g.
 
     phi_min, phi_grad, relaxation_strain, dilatation_bound and
-    unresolved_layers (the pressure, in layers of grains, below which the
-    packing is not driven by I) are the pseudo-dilatancy's (docs/model.md), A and
-    g_insert (the insert's fixed fluidity) the nonlocal model's (docs/model.md);
-    the base model ignores them.
+    unresolved_layers are the pseudo-dilatancy's, A and g_insert the nonlocal
+    model's; the base model ignores them.
     """
 
-    mu_s: float = 0.62
-    dmu: float = 0.48
-    I_0: float = 0.6
-    d: float = 1.0
-    rho_s: float = 1.0
-    eta_max: float = 1800.0
-    eta_min: float = 0.0
-    gamma_dot_min: float = 1e-8
-    phi_max: float = 0.6
-    rho_air: float = 1.7e-3
-    phi_min: float = 0.2
-    phi_grad: float = 0.2
-    relaxation_strain: float = 0.1
-    dilatation_bound: float = 0.4
-    unresolved_layers: float = 1.0
-    A: float = 0.5
-    g_insert: float = 1e-3
+    mu_s: float = key(0.62, "the static friction coefficient mu_s", gt=0)
+    dmu: float = key(0.48, "the friction's rise mu_2 - mu_s at large I", gt=0)
+    I_0: float = key(0.6, "the inertial number I_0 at which the friction has risen by half", gt=0)
+    d: float = key(1.0, "the grain diameter", gt=0)
+    rho_s: float = key(1.0, "the grains' own density", gt=0)
+    eta_max: float = key(1800.0, "the cap on the granular viscosity (the static zones')", gt=0)
+    eta_min: float = key(0.0, "the floor of the granular viscosity", ge=0)
+    gamma_dot_min: float = key(1e-8, "the least shear rate of the viscosity law", gt=0)
+    phi_max: float = key(0.6, "the packing at rest (the base model's throughout)", gt=0, le=1)
+    rho_air: float = key(1.7e-3, "the air's density", gt=0)
+    phi_min: float = key(0.2, "dilatancy: the loosest packing, reached as I grows", gt=0)
+    phi_grad: float = key(0.2, "dilatancy: the packing's fall with I, phi(I) = phi_max - phi_grad I", ge=0)
+    relaxation_strain: float = key(0.1, "dilatancy: the shear strain over which the packing relaxes to phi(I)", ge=0)
+    dilatation_bound: float = key(0.4, "dilatancy: the solver's bound on the dilatation rate, times |gd|", ge=0)
+    unresolved_layers: float = key(
+        1.0, "dilatancy: the grain layers' weight below which the pressure does not drive the packing", ge=0
+    )
+    A: float = key(0.5, "nonlocal: the amplitude of the cooperativity length", ge=0)
+    g_insert: float = key(1e-3, "nonlocal: the fluidity fixed on an insert's surface", ge=0)
 
     @property
     def rho_bulk(self) -> float:

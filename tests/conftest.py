@@ -10,17 +10,29 @@ import pytest
 
 from pysilo import foam
 
+#: Set by ./Alltest, which builds first: there a missing build is a failure,
+#: elsewhere (a bare pytest on a machine without OpenFOAM) a skip with the reason
+REQUIRE_FOAM = "PYSILO_REQUIRE_FOAM"
+
 
 @pytest.fixture(scope="session")
 def foam_env() -> foam.FoamEnvironment:
-    """The environment ./Allsetup made; a test that needs it fails without it."""
-    return foam.environment()
+    """The environment ./Allsetup made: the OpenFOAM tests skip without it,
+    naming why, unless PYSILO_REQUIRE_FOAM is set."""
+    try:
+        return foam.environment()
+    except foam.FoamError as exc:
+        if os.environ.get(REQUIRE_FOAM):
+            raise
+        pytest.skip(f"OpenFOAM test: {exc}")
 
 
 @pytest.fixture
-def case_dir(tmp_path: Path, foam_env: foam.FoamEnvironment) -> Path:
-    """A fresh, empty case folder (HOME and TMPDIR kept inside the test's tmp)."""
-    os.environ.setdefault("TMPDIR", str(tmp_path))
+def case_dir(tmp_path: Path, foam_env: foam.FoamEnvironment, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A fresh, empty case folder, with HOME and TMPDIR inside the test's tmp."""
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
+    (tmp_path / "home").mkdir()
     return tmp_path / "case"
 
 

@@ -7,7 +7,7 @@ pysilo.incline.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +27,7 @@ from pysilo.fields import (
 from pysilo.geometry import Insert, Scene, Silo
 from pysilo.incline import incline, solve, surface_pressure_of_air
 from pysilo.mesh import MeshSettings
-from pysilo.numerics import DILATANT_MODELS, SILO_NUMERICS, Numerics, Output, transport_values
+from pysilo.numerics import DILATANT_MODELS, INTERFOAM_NUMERICS, SILO_NUMERICS, Numerics, Output, transport_values
 from pysilo.rheology import MuIParameters
 from pysilo.templating import render_case
 
@@ -181,7 +181,7 @@ def _sheared_layer(
     heights in the mesh's order."""
     values = {
         **transport,
-        **Numerics(adjust_time_step=False, delta_t=0.01).values(),
+        **replace(INTERFOAM_NUMERICS, adjust_time_step=False, delta_t=0.01).values(),
         **Output(write_control="timeStep").values(),
         "solver": solver,
         "libs": list(libs),
@@ -289,7 +289,7 @@ def collapsing_column(
     """
     values = {
         **transport_values(params, granular_model="Newtonian", nu_granular=nu_granular),
-        **Numerics(adjust_time_step=False, delta_t=0.02, momentum_predictor=True).values(),
+        **replace(INTERFOAM_NUMERICS, adjust_time_step=False, delta_t=0.02, momentum_predictor=True).values(),
         **Output(write_control="timeStep", write_format="ascii", write_precision=17).values(),
         "solver": solver,
         "libs": [],

@@ -39,10 +39,10 @@ def test_yaml_and_toml_files_round_trip(tmp_path):
         ({"run": {"model": "magic"}}, "run.model = 'magic' is unknown; allowed: base, dilatancy, nonlocal, both"),
         ({"rheology": {"phi_min": 0.7}}, r"rheology.phi_min = 0.7 must be in \(0, phi_max = 0.6\]"),
         ({"rheology": {"A": -0.5}}, "rheology.A = -0.5 must be a number >= 0"),
-        ({"rheology": {"g_insert": -1}}, "rheology.g_insert = -1.0 must be a number >= 0"),
+        ({"rheology": {"g_insert": -1}}, "rheology.g_insert = -1 must be a number >= 0"),
         ({"rheology": {"eta_max": 0}}, "rheology.eta_max = 0"),
         ({"insert": {"shape": "diamond", "top": None, "gap": 0}}, "overlaps the orifice"),
-        ({"rheology": {"mu_s": "lots"}}, "rheology.mu_s = 'lots' must be a number"),
+        ({"rheology": {"mu_s": "lots"}}, "rheology.mu_s = 'lots' must be a positive number"),
         ({"insert": {"shape": "diamond", "top": None, "gap": 0.8}}, "less than one cell"),
         ({"run": {"continuation": 5}}, "run.continuation = 5 ramps the nonlocal A, which run.model = 'base'"),
         (
@@ -132,7 +132,7 @@ def test_the_linear_solvers_settings_reach_fvsolution_and_bad_ones_are_named(tmp
     assert solution[("solvers", '"alpha.granular.*"', "nAlphaCorr")] == 2
     for key, value, allowed in (
         ("pressure_smoother", "ILU", "allowed: DIC, GaussSeidel"),
-        ("pressure_tolerance", 0.01, r"in \(0, 1e-3\)"),
+        ("pressure_tolerance", 0.01, r"in \(0, 0.001\)"),
         ("pressure_rel_tol", 1.0, r"in \[0, 1\)"),
         ("n_alpha_correctors", 0, "whole number >= 1"),
         ("n_correctors", 1.5, "whole number >= 1"),

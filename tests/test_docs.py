@@ -53,3 +53,10 @@ def test_every_validation_record_says_where_it_came_from():
         for field in ("- command: `", "- commit: `", "- date: ", "- machine: "):
             assert field in head, f"{page.name} has no {field.strip('- :`')} in its header"
         assert re.search(r"- date: \d{4}-\d{2}-\d{2}", head)
+
+
+def test_the_key_tables_are_the_schemas():
+    # regenerate with: .venv/bin/python -m pysilo.schema docs/configuration.md
+    from pysilo import schema
+
+    assert schema.key_tables() in (DOCS / "configuration.md").read_text()

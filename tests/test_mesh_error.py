@@ -128,7 +128,7 @@ def test_the_models_without_a_converging_family_and_a_biased_step_say_why(tmp_pa
         error = mesh_error.estimate(config.from_mapping({"run": {"model": model}}), ladders)
         assert error.signed is None and words in error.reason
     dilatancy = mesh_error.estimate(config.from_mapping({"run": {"model": "dilatancy"}}), ladders)
-    assert dilatancy.signed is None and "dilatancy" in dilatancy.reason
+    assert dilatancy.signed is None and "no converging mesh family" in dilatancy.reason
     coarse_step = config.from_mapping({"mesh": {"edge_refinement": 1}, "numerics": {"max_co": 0.5}})
     error = mesh_error.estimate(coarse_step, ladders)
     assert error.signed is None and "numerics.max_co = 0.5" in error.reason and "0.125" in error.reason

@@ -207,7 +207,7 @@ def test_killed_optimisation_resumes_without_a_trial_lost_or_repeated(tmp_path, 
 
 
 @pytest.mark.slow
-def test_small_real_optimisation_beats_its_random_start(tmp_path, foam_env):
+def test_small_real_optimisation_keeps_the_flow(tmp_path, foam_env):
     path = write_real(
         tmp_path,
         space={"insert.width": [4.0, 24.0], "insert.gap": [4.0, 30.0]},
@@ -223,7 +223,10 @@ def test_small_real_optimisation_beats_its_random_start(tmp_path, foam_env):
     # nine failed when measured: low inserts by the orifice whose step collapsed)
     assert trials.status.isin(["completed", "failed"]).sum() == 9
     ran = trials[trials.status == "completed"]
-    start = ran[ran.trial < 4]
     best = optimise.best(table, optimisation.goal)
     assert len(ran) >= 5 and not best.empty
-    assert best.iloc[0].static_fraction <= start[start.feasible].static_fraction.min()
+    # the best design keeps the flow it was asked to keep, against the run no-insert silo
+    reference = table[table.trial < 0].iloc[0]
+    assert best.iloc[0].feasible and best.iloc[0].Q >= 0.9 * reference.Q
+    # whether the guided trials beat the random start is the sampler's test,
+    # on the measured landscape (test_the_guided_designs_beat_their_random_start)

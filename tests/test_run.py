@@ -308,8 +308,7 @@ def test_ranks_follow_the_mesh():
 
 
 def test_cell_count_reads_the_mesh(tmp_path, foam_env):
-    from pysilo.fields import cell_volumes
-    from pysilo.fields import cell_count
+    from pysilo.fields import cell_count, cell_volumes
 
     narrow = {"silo": dict(NARROW_SILO), "insert": {"shape": "none"}, "mesh": {"cells_across": 40}}
     folder = case.write_case(config.from_mapping(narrow), tmp_path / "case")

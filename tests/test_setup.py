@@ -15,10 +15,13 @@ def test_built_artefacts_resolve_every_symbol(foam_env):
         assert "not found" not in out.stdout
 
 
-def test_solver_reports_help(foam_env):
+def test_the_built_solver_is_ours_on_openfoam_v1912(foam_env):
+    # the usage line names any binary: the description is the solver's own
+    # (granularInterFoam.C), and the build line the OpenFOAM it was built against
     out = subprocess.run([str(foam_env.solver), "-help"], env=foam_env.variables(), capture_output=True, text=True)
     assert out.returncode == 0
-    assert "granular" in out.stdout
+    assert "Solver for a granular material (mu(I) rheology) and air" in out.stdout
+    assert "(1912)" in out.stdout and "-parallel" in out.stdout
 
 
 def test_missing_build_is_a_clear_error(tmp_path):

@@ -34,6 +34,7 @@ License
 #include "gaussConvectionScheme.H"
 #include "zeroGradientFvPatchFields.H"
 #include "gravityMeshObject.H"
+#include "granularPhase.H"
 
 // * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * * //
 
@@ -181,17 +182,17 @@ Foam::granular::pseudoDilatancy::pseudoDilatancy
     mixture_(mixture),
     U_(U),
     phi_(phi),
+    // read() sets every coefficient (and its default) for an active model
     active_(false),
     phiMax_(1),
     phiMin_(1),
     phiGrad_(0),
     onsetStart_(0),
     onsetTime_(0),
-    dilatationBound_(0.4),
-    relaxationStrain_(0.1),
-    unresolvedLayers_(1),
-    rhoS_("rho_s", dimDensity, 1),
-    pName_("p")
+    dilatationBound_(0),
+    relaxationStrain_(0),
+    unresolvedLayers_(0),
+    rhoS_("rho_s", dimDensity, 1)
 {
     read(mixture.subOrEmptyDict("dilatancy"));
 
@@ -293,7 +294,7 @@ void Foam::granular::pseudoDilatancy::correct()
 
     // Only the bulk (alpha >= 0.5) dilates: an interface cell's shear rate
     // is mostly the air's
-    const volScalarField bulk(pos0(alpha1 - 0.5));
+    const volScalarField bulk(granularPhase::bulk(alpha1));
     volScalarField& dilatation = dilatation_();
     dilatation = -bulk*(rho1Eq - rho1Old)/rho1Old*relaxationRate;
     if (pUnresolved.value() > 0)
@@ -327,7 +328,7 @@ void Foam::granular::pseudoDilatancy::correct()
 
     forAll(dSdp, celli)
     {
-        if (alpha1[celli] < 0.5)
+        if (alpha1[celli] < granularPhase::bulkAlpha)
         {
             dSdp[celli] = 0;
         }
@@ -427,12 +428,8 @@ void Foam::granular::pseudoDilatancy::correctDensity
      ==
         emptyCell*rho1_->oldTime()
     );
-    dictionary solverControls;
-    solverControls.add("solver", "PBiCGStab");
-    solverControls.add("preconditioner", "DILU");
-    solverControls.add("tolerance", 1e-13);
-    solverControls.add("relTol", 0);
-    rho1Eqn.solve(solverControls);
+    // fvSolution's rho.<phase> entry
+    rho1Eqn.solve();
 
     const surfaceScalarField rho1f
     (

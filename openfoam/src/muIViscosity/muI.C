@@ -51,7 +51,7 @@ namespace viscosityModels
 
 void Foam::viscosityModels::muI::readCoeffs()
 {
-    etaMax_.read(muICoeffs_);
+    etaMax_ = dimensionedScalar("eta_max", dimDynamicViscosity, muICoeffs_);
     etaMin_ = dimensionedScalar
     (
         "eta_min", dimDynamicViscosity, muICoeffs_.getOrDefault<scalar>("eta_min", 0)
@@ -141,11 +141,12 @@ Foam::viscosityModels::muI::muI
     viscosityModel(name, viscosityProperties, U, phi),
     muICoeffs_(viscosityProperties.optionalSubDict(coeffsName)),
     law_(muICoeffs_),
-    etaMax_("eta_max", dimDynamicViscosity, muICoeffs_),
+    // their dimensions; readCoeffs() sets their values, with the defaults
+    etaMax_("eta_max", dimDynamicViscosity, Zero),
     etaMin_("eta_min", dimDynamicViscosity, Zero),
-    gammaDotMin_("gammaDotMin", dimless/dimTime, 1e-8),
-    rho_("rho", dimDensity, 1),
-    pName_("p"),
+    gammaDotMin_("gammaDotMin", dimless/dimTime, Zero),
+    rho_("rho", dimDensity, Zero),
+    pName_(),
     nu_
     (
         IOobject

@@ -26,6 +26,7 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "muINonlocal.H"
+#include "granularPhase.H"
 #include "addToRunTimeSelectionTable.H"
 #include "surfaceFields.H"
 #include "fvm.H"
@@ -124,7 +125,7 @@ void Foam::viscosityModels::muINonlocal::correctFluidity
     // The fluidity follows the velocity: the viscosity is corrected after
     // every MULES corrector as well, but g is solved again only once U has
     // changed (once per outer corrector)
-    if (U_.eventNo() == UEvent_)
+    if (U_.eventNo() == fluidityEvent_)
     {
         return;
     }
@@ -135,12 +136,12 @@ void Foam::viscosityModels::muINonlocal::correctFluidity
     const volScalarField& alpha =
         mesh.lookupObject<volScalarField>(alphaName_);
 
-    const volScalarField granular(pos0(alpha - 0.5));
+    const volScalarField granular(granularPhase::bulk(alpha));
 
     // A face carries fluidity only between two granular cells
     const surfaceScalarField granularFaces
     (
-        pos(midPoint<scalar>(mesh).interpolate(granular) - 0.75)
+        pos(midPoint<scalar>(mesh).interpolate(granular) - granularPhase::bothBulk)
     );
 
     const dimensionedScalar kMax(1/sqr(xiMin_));
@@ -158,7 +159,7 @@ void Foam::viscosityModels::muINonlocal::correctFluidity
     );
 
     gEqn.solve();
-    UEvent_ = U_.eventNo();
+    fluidityEvent_ = U_.eventNo();
 
     if (debug && mesh.time().writeTime())
     {
@@ -191,12 +192,13 @@ Foam::viscosityModels::muINonlocal::muINonlocal
 )
 :
     muI(name, viscosityProperties, U, phi, typeName + "Coeffs"),
+    // readNonlocalCoeffs() sets their values, with the defaults
     A_(0),
-    xiMin_("xi_min", dimLength, 1e-3),
+    xiMin_("xi_min", dimLength, Zero),
     continuationStart_(0),
     continuationTime_(0),
-    UEvent_(-1),
-    alphaName_("alpha.granular"),
+    fluidityEvent_(-1),
+    alphaName_(),
     g_
     (
         IOobject
@@ -224,6 +226,7 @@ bool Foam::viscosityModels::muINonlocal::read
 {
     muI::read(viscosityProperties);
     readNonlocalCoeffs();
+    fluidityEvent_ = -1;
 
     return true;
 }

@@ -128,8 +128,9 @@ class muINonlocal
         scalar continuationTime_;
 
         //- U's event number when g was last solved: g is solved once per
-        //  change of U, however often the viscosity is corrected
-        label UEvent_;
+        //  change of U, however often the viscosity is corrected (muI's
+        //  own UEvent_ marks the last viscosity update)
+        label fluidityEvent_;
         word alphaName_;
 
         //- The fluidity
