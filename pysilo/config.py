@@ -414,34 +414,10 @@ def _check_keys(section: str, values: Mapping[str, Any], allowed: set[str]) -> N
 
 
 def _build(section: str, cls: type, values: Mapping[str, Any]):
-    """A section from its mapping: the schema's sections (numerics, mesh,
-    rheology) check each key's type and range; the geometry's, its own."""
-    if hasattr(cls, "__pydantic_fields__"):
-        try:
-            return schema.build(section, cls, values)
-        except schema.SchemaError as exc:
-            raise ConfigError(str(exc)) from None
-    if not isinstance(values, Mapping):
-        raise ConfigError(f"section {section} must be a mapping, got {values!r}")
-    fields = {f.name: f for f in dataclasses.fields(cls)}
-    _check_keys(section, values, set(fields))
-    typed = {}
-    for key, value in values.items():
-        kind = str(fields[key].type)
-        # YAML 1.1 reads 1.0e5 (no sign in the exponent) as a string
-        if isinstance(value, str) and kind in ("float", "int"):
-            try:
-                value = float(value) if kind == "float" else int(value)
-            except ValueError:
-                raise ConfigError(f"{section}.{key} = {value!r} must be a number") from None
-        if kind == "float" and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
-        if kind == "bool" and not isinstance(value, bool):
-            raise ConfigError(f"{section}.{key} = {value!r} must be true or false")
-        if kind == "float | None" and isinstance(value, str):
-            try:
-                value = float(value)
-            except ValueError:
-                raise ConfigError(f"{section}.{key} = {value!r} must be a number or null") from None
-        typed[key] = value
-    return cls(**typed)
+    """A section from its mapping, its keys and their types checked by the
+    schema (the ranges too for numerics, mesh and rheology; the geometry
+    checks its own as a scene)."""
+    try:
+        return schema.build(section, cls, values)
+    except schema.SchemaError as exc:
+        raise ConfigError(str(exc)) from None

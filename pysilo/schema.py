@@ -10,12 +10,13 @@ configuration and the geometry.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated, Any, Literal, get_args, get_origin
+from typing import Annotated, Any, Literal, get_args, get_origin, get_type_hints
 
 from annotated_types import Ge, Gt, Le, Lt
-from pydantic import ConfigDict, Field, ValidationError
+from pydantic import ConfigDict, Field, TypeAdapter, ValidationError
 from pydantic.dataclasses import dataclass as pydantic_dataclass
 from pydantic.fields import FieldInfo
 
@@ -66,12 +67,21 @@ def build(name: str, cls: type, values: Mapping[str, Any]) -> Any:
             f"unknown key(s) {', '.join(f'{name}.{k}' for k in sorted(unknown))}; allowed: {', '.join(sorted(allowed))}"
         )
     try:
-        return cls(**values)
+        if hasattr(cls, "__pydantic_fields__"):
+            return cls(**values)
+        # a plain dataclass (the geometry's, which checks its ranges as a
+        # scene): its values' types only
+        return _adapter(cls).validate_python(dict(values))
     except ValidationError as exc:
         first = exc.errors()[0]
         field = str(first["loc"][0]) if first["loc"] else ""
         value = values.get(field, first.get("input"))
         raise SchemaError(f"{name}.{field} = {value!r} {refusal(cls, field)}") from None
+
+
+@functools.cache
+def _adapter(cls: type) -> TypeAdapter:
+    return TypeAdapter(cls)
 
 
 def refusal(cls: type, name: str) -> str:
@@ -92,6 +102,8 @@ def allowed(info: FieldInfo) -> str:
         words = "one of " + ", ".join(map(str, choices))
     elif kind is bool:
         words = "true or false"
+    elif kind is str:
+        words = "a name"
     else:
         number = "a whole number" if kind is int else "a number"
         low = bounds.get(Gt) or bounds.get(Ge)
@@ -118,7 +130,9 @@ def allowed(info: FieldInfo) -> str:
 
 
 def field_info(cls: type, name: str) -> FieldInfo:
-    return cls.__pydantic_fields__[name]  # type: ignore[attr-defined]
+    if hasattr(cls, "__pydantic_fields__"):
+        return cls.__pydantic_fields__[name]  # type: ignore[attr-defined]
+    return FieldInfo.from_annotation(get_type_hints(cls)[name])
 
 
 def key_table(name: str, cls: type) -> list[str]:

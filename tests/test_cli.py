@@ -13,7 +13,7 @@ from pysilo.cli import main
         (["run", "--resolution", "64"], "at least 8 are needed"),
         (["run", "--end-time", "-5"], "run.end_time = -5.0 must be a positive number"),
         (["mesh", "missing.yaml"], "configuration file missing.yaml does not exist"),
-        (["mesh", "--set", "insert.width=-3"], "insert.width = -3 must be a positive number"),
+        (["mesh", "--set", "insert.width=-3"], "insert.width = -3.0 must be a positive number"),
         (["mesh", "--set", "silo.fill_height=60"], "sits above the fill"),
         (["mesh", "--set", "widthless"], "expected section.name=value"),
         (["run", "--model", "magic"], "run.model = 'magic' is unknown"),
