@@ -30,7 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import record  # noqa: E402
 
-from pysilo import case, config, mesh_error, post, run  # noqa: E402
+from pysilo import case, config, mesh_error, post, spin_up  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
 from pysilo.converged import extrapolate  # noqa: E402
 from pysilo.execution import run_all  # noqa: E402
@@ -104,7 +104,7 @@ def _rung_row(rung: Rung) -> dict | None:
         data["mesh"] = {"edge_refinement": rung.edges, "half": True}
         data["run"] = {"end_time": rung.end_time, **rung.sections.get("run", {})}
         case.write_case(config.from_mapping(data), folder, force=True)
-        post.post_process(folder, run.run_configured(folder, progress=False))
+        post.post_process(folder, spin_up.run_configured(folder, progress=False))
     configured = config.load(folder / "pysilo.yaml")
     results = results_module.load(folder)
     t, mass = post.whole_silo_mass(folder, configured)

@@ -41,7 +41,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import record  # noqa: E402
 
-from pysilo import case, config, post, run  # noqa: E402
+from pysilo import case, config, post, spin_up  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
 from pysilo.execution import run_all  # noqa: E402
 
@@ -102,7 +102,7 @@ def one_level(level: Level) -> dict | None:
         if level.max_co is not None:
             data["numerics"] = {"max_co": level.max_co}
         case.write_case(config.from_mapping(data), folder, force=True)
-        record = run.run_configured(folder, progress=False)  # with the spin-up, if any
+        record = spin_up.run_configured(folder, progress=False)  # with the spin-up, if any
         post.post_process(folder, record)
     results = results_module.load(folder)
     row.update(

@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import record  # noqa: E402
 import solver_cases  # noqa: E402
 
-from pysilo import case, config, post, run  # noqa: E402
+from pysilo import case, config, post  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
 from pysilo.execution import run_all  # noqa: E402
 
@@ -59,7 +59,7 @@ def one_run(job: tuple[str, str, str, float, dict, Path]) -> dict:
     configured = config.from_mapping(data)
     if not (folder / results_module.RESULTS_NAME).is_file():
         case.write_case(configured, folder, force=True)
-        post.post_process(folder, run.run_configured(folder, progress=False))
+        post.post_process(folder, spin_up.run_configured(folder, progress=False))
     results = results_module.load(folder)
     t, mass = post.whole_silo_mass(folder, configured)
     scale = configured.rheology.phi_max * configured.rheology.rho_s

@@ -24,7 +24,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from pysilo import case, config, run  # noqa: E402
+from pysilo import case, config  # noqa: E402
 from pysilo.fields import times  # noqa: E402
 
 PROFILING = "\nprofiling\n{\n    active yes;\n    cpuInfo no;\n    memInfo no;\n    sysInfo no;\n}\n"
@@ -81,7 +81,7 @@ def profile(
     for control in (folder / "system" / "controlDict", folder / case.EXTENSION_DIR / "system" / "controlDict"):
         if control.is_file():
             control.write_text(control.read_text() + PROFILING)
-    record = run.run_configured(folder, progress=False)
+    record = spin_up.run_configured(folder, progress=False)
     last = times(folder)[-1]
     triggers = read_profile(folder / last / "uniform" / "profiling")
     loop, _ = total(triggers, r"^time\.run\(\)")  # the time loop, without the start-up

@@ -68,7 +68,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import record  # noqa: E402
 import solver_cases  # noqa: E402
 
-from pysilo import case, config, post, run  # noqa: E402
+from pysilo import case, config, post, run, spin_up  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
 from pysilo.execution import run_all  # noqa: E402
 from pysilo.fields import binned_outflow, function_object_table  # noqa: E402
@@ -259,7 +259,7 @@ def one_run(job: tuple) -> dict:
         if not results_file.is_file():
             case.write_case(configured, folder, force=True, solver=solver)
             record = (
-                run.run_configured(folder, progress=False)
+                spin_up.run_configured(folder, progress=False)
                 if variant in MODEL_VARIANTS
                 else run.run_case(folder, progress=False, solver=solver)
             )

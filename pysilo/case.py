@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import shutil
 from decimal import Decimal
@@ -13,9 +12,8 @@ from foamlib import FoamFile
 from . import config as config_module
 from . import foam
 from .config import RunConfig
-from .fields import times
 from .mesh import MeshQuality, check, mesh_values, refuse_unusable_mesh, write_surfaces
-from .numerics import Output, silo_numerics, transport_values
+from .numerics import Output, transport_values
 from .templating import render_case
 
 CONFIG_NAME = "pysilo.yaml"
@@ -24,8 +22,6 @@ EXTENSION_DIR = ".extension"
 #: Where a case that continues a spin-up run elsewhere (a study's shared
 #: one) records it: its folder, its last time and what it cost
 SHARED_SPIN_UP = "shared_spin_up.json"
-#: A shared spin-up's own record, once it has run to its end (pipeline.run_spin_up)
-SPIN_UP_RECORD = "spin_up.json"
 #: The files that differ between the base model's case and an extension's
 EXTENSION_FILES = (
     "constant/transportProperties",
@@ -90,7 +86,7 @@ def write_case(config: RunConfig, case: Path, force: bool = False, solver: str =
     if config.has_spin_up:
         # the spin-up's case is the base model's, to spin_up; the extension's
         # dictionaries wait in EXTENSION_DIR for switch_to_extension
-        values = case_values(spin_up_config(config), solver)
+        values = case_values(config.spin_up_config(), solver)
         if config.spin_up_time > 0:
             # the spin-up must write its last time, from which the extension goes on
             values["write_interval"] = _dividing(config.spin_up_time, values["write_interval"])
@@ -122,77 +118,6 @@ def _render_extension(config: RunConfig, case: Path, solver: str = "granularInte
     render_case(_layers(config), case / EXTENSION_DIR, extension)
 
 
-def continue_spin_up(
-    config: RunConfig, case: Path, spin_up: Path, time: str, cost: dict[str, float], force: bool = False
-) -> Path:
-    """`case` for `config`, continuing the spin-up already run to `time` in
-    `spin_up` (a case of spin_up_config(config), whose `cost` is its steps
-    and wall time): its mesh, its fields at `time` and its histories, with
-    the extension switched in. The case then runs on from `time` as a
-    resumed one, as if it had run the spin-up itself.
-
-    An existing case folder is an error unless `force`, which replaces it.
-    """
-    config.validate()
-    spin_up = Path(spin_up)
-    if config.spin_up_time <= 0:  # base, "auto", or none
-        raise ValueError(f"run.spin_up = {config.spin_up!r}: only a fixed spin-up can be continued from {spin_up}")
-    case = fresh_folder(case, force)
-    others = set(times(spin_up)) - {"0", time}
-
-    def not_continued(folder: str, names: list[str]) -> list[str]:
-        """What the case does not take from the spin-up's top folder: its
-        other times, a parallel run's decomposition, its own records."""
-        if Path(folder).resolve() != spin_up.resolve():
-            return []
-        left = [n for n in names if (n in others) or n.startswith("processor")]
-        return left + ["results.json", "pictures", CONFIG_NAME, SPIN_UP_RECORD]
-
-    shutil.copytree(spin_up, case, ignore=not_continued, symlinks=True)
-    _render_extension(config, case)
-    switch_to_extension(case, time)
-    record = {"folder": str(spin_up.resolve()), "time": float(time), **cost}
-    (case / EXTENSION_DIR / SHARED_SPIN_UP).write_text(json.dumps(record, indent=2))
-    # last: a folder without its configuration is an unfinished copy, which
-    # a study writes again
-    config_module.save(config, case / CONFIG_NAME)
-    return case
-
-
-def shared_spin_up(case: Path) -> dict[str, float] | None:
-    """The record of the shared spin-up `case` continues (continue_spin_up), or None."""
-    path = Path(case) / EXTENSION_DIR / SHARED_SPIN_UP
-    return json.loads(path.read_text()) if path.is_file() else None
-
-
-def spin_up_config(config: RunConfig) -> RunConfig:
-    """The configuration of `config`'s spin-up: the base model to run.spin_up
-    (for "auto", at most to end_time: the run stops it once the rate has
-    settled), with the base model's step limits (an extension's own may be
-    smaller) and its numerics wherever `config` keeps its model's defaults
-    (an extension's correctors and flux coupling are not the base model's;
-    the settings a user gave are kept). So the spin-ups of every model of
-    one scene are one run, which a study makes once (pysilo.study)."""
-    own = silo_numerics(config.model)
-    base = silo_numerics("base")
-    defaults = {
-        f.name: getattr(base, f.name)
-        for f in dataclasses.fields(base)
-        if getattr(config.numerics, f.name) == getattr(own, f.name)
-    }
-    step = {"max_co": base.max_co, "max_delta_t": base.max_delta_t}
-    numerics = dataclasses.replace(config.numerics, **(defaults | step))
-    return dataclasses.replace(
-        config,
-        model="base",
-        spin_up=0.0,
-        continuation=0.0,
-        dilatancy_onset=0.0,
-        end_time=config.spin_up_time or config.end_time,
-        numerics=numerics,
-    )
-
-
 def _dividing(span: float, interval: object) -> float:
     """The write interval nearest `interval` that divides `span` whole."""
     return span / max(1, round(span / float(interval)))  # type: ignore[arg-type]
@@ -201,24 +126,6 @@ def _dividing(span: float, interval: object) -> float:
 def spin_up_pending(case: Path) -> bool:
     """True while a case with a spin-up still runs its base-model part."""
     return (Path(case) / EXTENSION_DIR).is_dir() and not (Path(case) / EXTENSION_DIR / "switched").exists()
-
-
-def switch_to_extension(case: Path, time: str) -> None:
-    """After the spin-up: the extension's dictionaries in place, its fields
-    (0.orig of the extension, e.g. fluidity) added at `time`, and the run's
-    own end time."""
-    case = Path(case)
-    source = case / EXTENSION_DIR
-    for name in EXTENSION_FILES:
-        shutil.copyfile(source / name, case / name)
-    for field in (source / "0.orig").iterdir():
-        if not (case / "0.orig" / field.name).exists():
-            shutil.copyfile(field, case / time / field.name)
-    shutil.copyfile(source / "system" / "controlDict", case / "system" / "controlDict")
-    keep_time_name(case, time)
-    align_writes(case, float(time))
-    start_continuation(case, float(time))
-    (source / "switched").write_text(time + "\n")
 
 
 def keep_time_name(case: Path, start: str) -> None:
@@ -246,15 +153,6 @@ def align_writes(case: Path, start: float) -> None:
         control["writeInterval"] = _dividing(end - start, control["writeInterval"])
 
 
-def start_continuation(case: Path, start: float) -> None:
-    """The nonlocal A's rise (run.continuation) and the dilatancy's onset
-    (run.dilatancy_onset) start at `start`."""
-    transport = FoamFile(Path(case) / "constant" / "transportProperties")
-    for key in (("granular", "muINonlocalCoeffs", "continuationStart"), ("dilatancy", "onsetStart")):
-        if transport.get(key) is not None:
-            transport[key] = start
-
-
 def switch_time(case: Path) -> float | None:
     """The time a spin-up handed over to the extension, or None (no switch yet)."""
     marker = Path(case) / EXTENSION_DIR / "switched"
@@ -268,3 +166,15 @@ def prepare(case: Path) -> None:
 
 def mesh_quality(config: RunConfig, case: Path) -> MeshQuality:
     return check(Path(case), config.scene, share=config.domain_share)
+
+
+def spin_up_end(case: Path, config: RunConfig) -> float:
+    """When the extension took over: the case's switch time, else run.spin_up."""
+    switched = switch_time(case) if config.has_spin_up else None
+    return switched if switched is not None else config.spin_up_time
+
+
+def shared_spin_up(case: Path) -> dict[str, float] | None:
+    """The record of the shared spin-up `case` continues (continue_spin_up), or None."""
+    path = Path(case) / EXTENSION_DIR / SHARED_SPIN_UP
+    return json.loads(path.read_text()) if path.is_file() else None

@@ -328,6 +328,15 @@ def _add_case_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true", help="replace an existing case")
 
 
+def _where_cases_run(parser: argparse.ArgumentParser, folder: str, jobs: int | None, jobs_default: str) -> None:
+    """A study's and an optimisation's options: its folder, and where and how its cases run."""
+    parser.add_argument("--dir", help=folder)
+    at_once = f"cases at once (default {jobs_default})"
+    parser.add_argument("--jobs", type=_positive(int, "--jobs"), default=jobs, help=at_once)
+    parser.add_argument("--np", type=_positive(int, "--np"), default=1, help="MPI ranks per case")
+    parser.add_argument("--scheduler", help="run the cases on this Dask scheduler (tcp://HOST:PORT)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pysilo", description=__doc__)
     parser.add_argument("-v", "--verbose", action="store_true", help="log what each stage does")
@@ -359,21 +368,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     study = commands.add_parser("study", help="run a parameter study (a preset or a study file)")
     study.add_argument("study", help="preset (shapes, extensions, sizes) or study file (.yaml)")
-    study.add_argument("--dir", help="study folder (default runs/study-NAME)")
-    study.add_argument("--jobs", type=_positive(int, "--jobs"), help="cases at once (default: cores / --np)")
-    study.add_argument("--np", type=_positive(int, "--np"), default=1, help="MPI ranks per case")
-    study.add_argument("--scheduler", help="run the cases on this Dask scheduler (tcp://HOST:PORT)")
+    _where_cases_run(study, "study folder (default runs/study-NAME)", None, "cores / --np")
     study.add_argument("--resolution", type=int, help="cells across the silo, for every case")
     study.add_argument("--end-time", type=float, help="simulated end time, for every case")
     study.set_defaults(run=_study)
 
     optimise = commands.add_parser("optimise", help="search insert designs: least static material at a kept Q")
     optimise.add_argument("file", help="optimisation file (.yaml): base, space, goal, trials, seed")
-    optimise.add_argument("--dir", help="optimisation folder (default runs/optimise-NAME)")
+    _where_cases_run(optimise, "optimisation folder (default runs/optimise-NAME)", 1, "1")
     optimise.add_argument("--trials", type=_positive(int, "--trials"), help="designs to run (overrides the file)")
-    optimise.add_argument("--jobs", type=_positive(int, "--jobs"), default=1, help="cases at once (default 1)")
-    optimise.add_argument("--np", type=_positive(int, "--np"), default=1, help="MPI ranks per case")
-    optimise.add_argument("--scheduler", help="run the trials on this Dask scheduler (tcp://HOST:PORT)")
     optimise.set_defaults(run=_optimise)
 
     animate = commands.add_parser("animate", help="a GIF of a run's discharge from its written times")

@@ -169,6 +169,33 @@ class RunConfig:
             "from the local model's flow, not the one a discharge from rest reaches (run.continuation)"
         )
 
+    def spin_up_config(self) -> RunConfig:
+        """The configuration of `config`'s spin-up: the base model to run.spin_up
+        (for "auto", at most to end_time: the run stops it once the rate has
+        settled), with the base model's step limits (an extension's own may be
+        smaller) and its numerics wherever `config` keeps its model's defaults
+        (an extension's correctors and flux coupling are not the base model's;
+        the settings a user gave are kept). So the spin-ups of every model of
+        one scene are one run, which a study makes once (pysilo.study)."""
+        own = silo_numerics(self.model)
+        base = silo_numerics("base")
+        defaults = {
+            f.name: getattr(base, f.name)
+            for f in dataclasses.fields(base)
+            if getattr(self.numerics, f.name) == getattr(own, f.name)
+        }
+        step = {"max_co": base.max_co, "max_delta_t": base.max_delta_t}
+        numerics = dataclasses.replace(self.numerics, **(defaults | step))
+        return dataclasses.replace(
+            self,
+            model="base",
+            spin_up=0.0,
+            continuation=0.0,
+            dilatancy_onset=0.0,
+            end_time=self.spin_up_time or self.end_time,
+            numerics=numerics,
+        )
+
     def validate(self) -> RunConfig:
         try:
             self.scene.validate()

@@ -4,14 +4,12 @@ notebook all go through `run_silo`, so one configuration gives one run."""
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from . import case as case_module
 from . import config as config_module
-from . import post, run, watches
+from . import post, run, spin_up, watches
 from .config import ConfigError, RunConfig
 from .fields import cell_count
 from .results import Results
@@ -66,15 +64,15 @@ def run_silo(
         if spin_up_from is None:
             case_module.write_case(config, folder, force=force)
         else:
-            done = finished_spin_up(spin_up_from)
+            done = spin_up.finished_spin_up(spin_up_from)
             if done is None:
                 raise ConfigError(f"spin_up_from: {spin_up_from} holds no finished spin-up")
             time = done.pop("time_name")
-            case_module.continue_spin_up(config, folder, spin_up_from, time, done, force=force)
+            spin_up.continue_spin_up(config, folder, spin_up_from, time, done, force=force)
             resume = True
     if ranks is None:
         ranks = run.ranks_for(cell_count(folder), spin_up=config.has_spin_up)
-    record = run.run_configured(
+    record = spin_up.run_configured(
         folder,
         ranks=ranks,
         resume=resume,
@@ -83,34 +81,3 @@ def run_silo(
     )
     results = None if record.status == "interrupted" else post.post_process(folder, record)
     return SiloRun(folder=folder, config=config, record=record, results=results)
-
-
-def run_spin_up(config: RunConfig, folder: Path | str, *, ranks: int = 1, progress: bool = True) -> dict[str, Any]:
-    """Run the spin-up of `config` (case.spin_up_config, a fixed run.spin_up)
-    on its own in `folder`, for every run whose spin-up it is to continue
-    (run_silo's `spin_up_from`); resumed if interrupted, skipped once done.
-    Returns its record: its last time, steps and wall time."""
-    folder = Path(folder)
-    done = finished_spin_up(folder)
-    if done is not None:
-        return done
-    if config.spin_up_time <= 0:  # base, "auto", or none
-        raise ConfigError(f"run.spin_up = {config.spin_up!r}: a shared spin-up needs a fixed time > 0")
-    resume = run.can_resume(folder)
-    if not resume:
-        case_module.write_case(case_module.spin_up_config(config), folder, force=True)
-    record = run.run_configured(folder, ranks=ranks, resume=resume, progress=progress)
-    if record.status == "interrupted":
-        raise KeyboardInterrupt
-    if record.status != "completed":
-        raise run.RunError(f"{folder}: the spin-up ended {record.status}", folder, None)
-    # as for any resumed run, the cost is that of the run that finished it
-    done = {"time_name": run.complete_field_times(folder)[-1], "steps": record.steps, "wall_time": record.wall_time}
-    (folder / case_module.SPIN_UP_RECORD).write_text(json.dumps(done, indent=2))
-    return done
-
-
-def finished_spin_up(folder: Path | str) -> dict[str, Any] | None:
-    """The record of a spin-up that run_spin_up has run to its end in `folder`, or None."""
-    path = Path(folder) / case_module.SPIN_UP_RECORD
-    return json.loads(path.read_text()) if path.is_file() else None

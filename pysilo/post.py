@@ -79,12 +79,6 @@ def whole_silo_mass(case: Path, config: RunConfig) -> tuple[NDArray, NDArray]:
     return t, mass / config.domain_share
 
 
-def spin_up_end(case: Path, config: RunConfig) -> float:
-    """When the extension took over: the case's switch time, else run.spin_up."""
-    switched = case_module.switch_time(case) if config.has_spin_up else None
-    return switched if switched is not None else config.spin_up_time
-
-
 def flow_rate(
     t: NDArray,
     mass: NDArray,
@@ -523,7 +517,7 @@ def post_process(case: Path, record: RunRecord | None = None) -> Results:
     config = config_module.load(case / "pysilo.yaml")
     params = config.rheology
     t, mass = whole_silo_mass(case, config)
-    handover = spin_up_end(case, config)
+    handover = case_module.spin_up_end(case, config)
     q = flow_rate(t, mass, params.phi_max * params.rho_s, after=handover, longest_plateau=True)
     field_times = [ft for ft in complete_field_times(case) if float(ft) > 0]
     if not field_times:

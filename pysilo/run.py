@@ -22,14 +22,12 @@ from pathlib import Path
 from foamlib import FoamFile
 
 from . import case as case_module
-from . import config as config_module
 from . import foam
-from .config import AUTO
 from .execution import available_cores
 from .fields import complete_field_times, times
 from .numerics import STOP_FILE
 from .progress import RunProgress
-from .watches import DivergenceLimits, HangGuard, SettlingWatch, diagnose, fatal_reason, kill_group, limits_for
+from .watches import DivergenceLimits, HangGuard, diagnose, fatal_reason, kill_group, limits_for
 
 logger = logging.getLogger(__name__)
 
@@ -243,49 +241,6 @@ def ranks_for(cells: int, spin_up: bool = False, cores: int | None = None) -> in
     if spin_up:
         return 1
     return max(1, min(cores or available_cores(), cells // CELLS_PER_RANK))
-
-
-def run_configured(
-    case: Path,
-    ranks: int = 1,
-    resume: bool = False,
-    progress: bool = True,
-    stop_when: Callable[[float], bool] | None = None,
-) -> RunRecord:
-    """run_case for a pysilo case: a spin-up (run.spin_up) runs first with the
-    base model, then the extension takes over from its last time; `stop_when`
-    watches only the extension's part. One record for the whole run."""
-    case = Path(case)
-    if not case_module.spin_up_pending(case):
-        return run_case(case, ranks=ranks, resume=resume, progress=progress, stop_when=stop_when)
-    if ranks > 1:
-        raise ValueError(f"ranks = {ranks}: a run with a spin-up runs serially for now")
-    config = config_module.load(case / case_module.CONFIG_NAME)
-    settled = SettlingWatch(case, config.rheology.rho_bulk) if config.spin_up == AUTO else None
-    first = run_case(case, ranks=ranks, resume=resume, progress=progress, stop_when=settled)
-    if settled is not None and first.status == "completed":
-        last = complete_field_times(case)[-1]
-        raise RunError(
-            f"{case}: run.spin_up auto: the base model's outflow rate had not settled "
-            f"(within {settled.tolerance:.0%} over {settled.bins} bins of {settled.bin_width:g}) "
-            f"by end_time = {config.end_time:g}; raise run.end_time or give run.spin_up a time",
-            case,
-            last,
-        )
-    if first.status not in ("completed", "converged"):
-        return first
-    case_module.switch_to_extension(case, complete_field_times(case)[-1])
-    second = run_case(case, ranks=ranks, resume=True, progress=progress, stop_when=stop_when)
-    return RunRecord(
-        case=str(case),
-        ranks=ranks,
-        start_time=first.start_time,
-        end_time=second.end_time,
-        reached_time=second.reached_time,
-        steps=first.steps + second.steps,
-        wall_time=first.wall_time + second.wall_time,
-        status=second.status,
-    )
 
 
 def _write_and_stop(proc: subprocess.Popen, log, case: Path) -> list[float]:

@@ -25,11 +25,11 @@ from typing import Any
 import pandas as pd
 import yaml
 
-from . import case as case_module
 from . import config as config_module
 from . import converged as converged_module
 from . import pipeline, run
 from . import results as results_module
+from . import spin_up as spin_up_module
 from .config import MODELS
 from .execution import Cases
 from .geometry import BUILT_IN_SHAPES
@@ -196,11 +196,11 @@ class SpinUp:
 
 def spin_up_key(config: config_module.RunConfig) -> str | None:
     """The same text for every configuration with the same spin-up
-    (case.spin_up_config: the base model to run.spin_up, whatever the
+    (RunConfig.spin_up_config: the base model to run.spin_up, whatever the
     extension); None for a run without a fixed spin-up."""
     if config.spin_up_time <= 0:  # base, "auto", or none
         return None
-    spin_up = case_module.spin_up_config(config)
+    spin_up = config.spin_up_config()
     mapping = spin_up.to_mapping()
     mapping["rheology"] = _used_parameters(spin_up.rheology, "base")
     mapping["run"].pop("stop_tolerance")  # a spin-up runs to its end
@@ -227,7 +227,7 @@ def run_shared_spin_up(spec: CaseSpec, folder: Path) -> SpinUp:
     """Run (or resume, or find done) the spin-up of `spec`'s configuration in
     `folder`; a failure is recorded in the SpinUp, for its cases to report."""
     try:
-        pipeline.run_spin_up(config_module.from_mapping(spec.config), folder, progress=False)
+        spin_up_module.run_spin_up(config_module.from_mapping(spec.config), folder, progress=False)
     except KeyboardInterrupt:
         raise
     except Exception as exc:

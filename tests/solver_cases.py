@@ -331,6 +331,22 @@ class SiloBoxResult:
     finite: bool
     case: Path
 
+    @property
+    def lost(self) -> float:
+        """The grain mass the silo lost over the run."""
+        return float(self.grain_mass[0] - self.grain_mass[-1])
+
+    @property
+    def drained(self) -> float:
+        """The grain mass out through the orifice: the outflow table holds
+        one value a step, the flux of that step."""
+        return float(np.sum(self.outflow[1:] * np.diff(self.time)))
+
+    @property
+    def mass_balance_error(self) -> float:
+        """(drained - lost) / lost."""
+        return (self.drained - self.lost) / self.lost
+
 
 def silo_box(
     case: Path,

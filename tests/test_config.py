@@ -88,17 +88,15 @@ def test_nonlocal_models_default_to_a_courant_limited_step():
 
 
 def test_a_spin_up_runs_at_the_base_models_step():
-    from pysilo import case
-
     extension = config.from_mapping({"run": {"model": "nonlocal", "spin_up": 15.0}})
-    spin_up = case.spin_up_config(extension)
+    spin_up = extension.spin_up_config()
     assert (spin_up.model, spin_up.end_time, spin_up.spin_up) == ("base", 15.0, 0.0)
     assert (spin_up.numerics.max_co, spin_up.numerics.max_delta_t) == (0.5, 0.02)
     assert (extension.numerics.max_co, extension.numerics.max_delta_t) == (0.04, 0.01)
     # the base model's correctors and flux coupling too, unless the user set them
     assert spin_up.numerics == config.from_mapping({}).numerics
     own = config.from_mapping({"run": {"model": "nonlocal", "spin_up": 15.0}, "numerics": {"n_correctors": 4}})
-    assert case.spin_up_config(own).numerics.n_correctors == 4
+    assert own.spin_up_config().numerics.n_correctors == 4
 
 
 def test_each_model_brings_its_own_numerics():
@@ -153,7 +151,7 @@ def test_a_model_set_on_the_command_line_brings_its_numerics(tmp_path):
 
 
 def test_continuation_starts_where_the_nonlocal_model_does(tmp_path):
-    from pysilo import case
+    from pysilo import case, spin_up
     from pysilo.templating import render_case
 
     fixed = config.from_mapping({"run": {"model": "both", "spin_up": 15, "continuation": 5}})
@@ -164,12 +162,12 @@ def test_continuation_starts_where_the_nonlocal_model_does(tmp_path):
     assert transport[(*coefficients, "continuationTime")] == 5
     assert transport[(*coefficients, "continuationStart")] == 15
     # with run.spin_up "auto" the switch sets the start
-    case.start_continuation(tmp_path, 17.25)
+    spin_up.start_continuation(tmp_path, 17.25)
     assert case.FoamFile(tmp_path / "constant" / "transportProperties")[(*coefficients, "continuationStart")] == 17.25
     # without a continuation nothing is written, and the switch adds nothing
     plain = case.case_values(config.from_mapping({"run": {"model": "nonlocal", "continuation": 0}}))
     render_case(["common", "silo"], tmp_path / "plain", plain)
-    case.start_continuation(tmp_path / "plain", 17.25)
+    spin_up.start_continuation(tmp_path / "plain", 17.25)
     assert "continuation" not in (tmp_path / "plain" / "constant" / "transportProperties").read_text()
 
 
@@ -211,13 +209,13 @@ def test_the_other_state_is_a_named_choice_and_the_jam_is_refused():
 
 
 def test_the_dilatancy_onset_starts_where_the_model_does(tmp_path):
-    from pysilo import case
+    from pysilo import case, spin_up
     from pysilo.templating import render_case
 
     render_case(["common", "silo"], tmp_path, case.case_values(config.from_mapping({"run": {"model": "both"}})))
     transport = case.FoamFile(tmp_path / "constant" / "transportProperties")
     assert transport[("dilatancy", "onsetTime")] == config.BOTH_DILATANCY_ONSET
-    case.start_continuation(tmp_path, 16.5)
+    spin_up.start_continuation(tmp_path, 16.5)
     assert case.FoamFile(tmp_path / "constant" / "transportProperties")[("dilatancy", "onsetStart")] == 16.5
     render_case(
         ["common", "silo"],

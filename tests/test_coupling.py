@@ -35,16 +35,10 @@ def rate(result: solver_cases.SiloBoxResult) -> post.FlowRate:
     return post.flow_rate(result.time, result.grain_mass, PARAMS.phi_max * PARAMS.rho_s)
 
 
-def mass_balance_error(result: solver_cases.SiloBoxResult) -> float:
-    """(outflow integral - loss)/loss of the grains over the run."""
-    lost = result.grain_mass[0] - result.grain_mass[-1]
-    return float((np.trapezoid(result.outflow, result.time) - lost) / lost)
-
-
 def assert_bounded(result: solver_cases.SiloBoxResult) -> None:
     assert result.finite
     assert -1e-6 <= result.alpha_min and result.alpha_max <= 1 + 1e-5
-    assert abs(mass_balance_error(result)) <= 0.01
+    assert abs(result.mass_balance_error) <= 0.01
 
 
 @pytest.fixture(scope="module")
@@ -74,7 +68,7 @@ def test_momentum_predictor_jams_the_discharge_without_a_bound(default_run, tmp_
     drained_jammed = jammed.grain_mass[0] - jammed.grain_mass[-1]
     print(
         f"\ndrained by t = 15: predictor {drained_jammed:.1f}, default {drained_default:.1f}; "
-        f"mass balance error of the jammed run {mass_balance_error(jammed):+.2%}"
+        f"mass balance error of the jammed run {jammed.mass_balance_error:+.2%}"
     )
     assert drained_jammed < 0.3 * drained_default
 

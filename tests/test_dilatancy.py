@@ -13,6 +13,7 @@ from foamlib import FoamFile
 from solver_cases import NARROW_SILO
 
 from pysilo import case, config, post, rheology, run
+from pysilo import spin_up as spin_up_module
 from pysilo.fields import latest_time, read_field, times
 from pysilo.numerics import SILO_NUMERICS, silo_numerics
 from pysilo.rheology import MuIParameters
@@ -73,12 +74,10 @@ def test_grain_mass_lost_is_what_left_through_the_orifice(tmp_path, foam_env):
         tmp_path / "case", **NARROW_BOX, end_time=15.0, model="dilatancy", numerics=silo_numerics("dilatancy")
     )
     assert result.finite
-    lost = result.grain_mass[0] - result.grain_mass[-1]
-    # the outflow table is one value per step: the grain mass flux of that step
-    out = np.sum(result.outflow[1:] * np.diff(result.time))
-    print(f"\ngrain mass lost {lost:.4f}, out through the orifice {out:.4f}, relative {(out - lost) / lost:+.2e}")
+    lost, out = result.lost, result.drained
+    print(f"\ngrain mass lost {lost:.4f}, out through the orifice {out:.4f}, relative {result.mass_balance_error:+.2e}")
     assert lost > 0.05 * result.grain_mass[0]  # it discharged
-    assert abs(out - lost) <= 0.005 * lost
+    assert abs(result.mass_balance_error) <= 0.005
     _assert_bounded(result.case)
     last = latest_time(result.case)
     packing = read_field(result.case, "packing", last)
@@ -91,7 +90,8 @@ def test_grain_mass_lost_is_what_left_through_the_orifice(tmp_path, foam_env):
 @pytest.mark.slow
 @pytest.mark.parametrize("model", ["dilatancy", "both"])
 def test_coarse_silo_discharges_after_a_base_spin_up(tmp_path, foam_env, model):
-    from pysilo import case, post, run
+    from pysilo import case, post
+    from pysilo import spin_up as spin_up_module
 
     settings = {
         "silo": dict(NARROW_SILO),
@@ -105,7 +105,7 @@ def test_coarse_silo_discharges_after_a_base_spin_up(tmp_path, foam_env, model):
     for name in ("base", model):
         settings["run"]["model"] = name
         folder = case.write_case(config.from_mapping(settings), tmp_path / name)
-        record = run.run_configured(folder, progress=False)
+        record = spin_up_module.run_configured(folder, progress=False)
         assert record.status == "completed" and record.reached_time == pytest.approx(40.0)
         q[name] = post.post_process(folder, record).flow_rate
     assert "relaxation_strain 0.1" in (tmp_path / model / "constant" / "transportProperties").read_text()
@@ -129,7 +129,8 @@ def test_both_reaches_one_state_from_rest_and_after_any_spin_up(tmp_path, foam_e
     dilatancy at once after the spin-up to 15 crept at 0.27). A rise of A
     after the spin-up, the documented choice, continues the local flow into
     the other state (13.2: docs/extensions.md)."""
-    from pysilo import case, post, run
+    from pysilo import case, post
+    from pysilo import spin_up as spin_up_module
 
     starts = {
         "rest": (0.0, {}),
@@ -148,7 +149,7 @@ def test_both_reaches_one_state_from_rest_and_after_any_spin_up(tmp_path, foam_e
         }
         run_config = config.from_mapping(settings)
         folder = case.write_case(run_config, tmp_path / name)
-        assert run.run_configured(folder, progress=False).status == "completed"
+        assert spin_up_module.run_configured(folder, progress=False).status == "completed"
         t, mass = post.whole_silo_mass(folder, run_config)
         settled = t >= spin_up + 10.0  # the onset's transient is over
         rates[name] = -np.polyfit(t[settled], mass[settled], 1)[0] / run_config.rheology.phi_max
@@ -182,8 +183,7 @@ def test_a_full_discharge_stays_bounded_and_keeps_its_grain_mass(tmp_path, foam_
     )
     assert result.finite
     _assert_bounded(result.case)
-    lost = result.grain_mass[0] - result.grain_mass[-1]
-    out = np.sum(result.outflow[1:] * np.diff(result.time))
+    lost, out = result.lost, result.drained
 
     def rate(start, end):
         m = np.interp([start, end], result.time, result.grain_mass)
@@ -194,7 +194,7 @@ def test_a_full_discharge_stays_bounded_and_keeps_its_grain_mass(tmp_path, foam_
     assert lost > 0.6 * result.grain_mass[0]
     assert rate(100, 120) < 0.1 * rate(0, 10)  # it has all but stopped
     # measured +4.9e-11 and -2.7e-9 (docs/extensions.md)
-    assert abs(out - lost) <= 0.005 * lost
+    assert abs(result.mass_balance_error) <= 0.005
 
 
 def _narrow_from_rest(end_time: float) -> dict:
@@ -304,7 +304,7 @@ def test_the_default_dilatation_bound_leaves_the_unbounded_models_flow_rate(tmp_
             "rheology": {} if bound is None else {"dilatation_bound": bound},
         }
         folder = case.write_case(config.from_mapping(settings), tmp_path / name)
-        record = run.run_configured(folder, progress=False)
+        record = spin_up_module.run_configured(folder, progress=False)
         assert record.status == "completed", record.status
         q[name] = post.post_process(folder, record).flow_rate
     print(f"\nnarrow silo, dilatancy: Q {q['default'].Q:.3f} at the default bound, {q['unbounded'].Q:.3f} unbounded")

@@ -147,7 +147,8 @@ def test_coarse_silo_runs_with_the_nonlocal_model(tmp_path, foam_env):
 
 
 def test_nonlocal_after_a_base_spin_up_keeps_flowing(tmp_path, foam_env):
-    from pysilo import case, config, post, results, run
+    from pysilo import case, config, post, results
+    from pysilo import spin_up as spin_up_module
 
     settings = {
         "silo": dict(NARROW_SILO),
@@ -158,7 +159,7 @@ def test_nonlocal_after_a_base_spin_up_keeps_flowing(tmp_path, foam_env):
         "run": {"end_time": 28.0, "model": "nonlocal", "spin_up": 15.0},
     }
     folder = case.write_case(config.from_mapping(settings), tmp_path / "spun")
-    record = run.run_configured(folder, progress=False)
+    record = spin_up_module.run_configured(folder, progress=False)
     assert record.status == "completed" and record.reached_time == pytest.approx(28.0)
     assert (folder / "15" / "fluidity").is_file() and (folder / "28" / "fluidity").is_file()
     assert "muINonlocal" in (folder / "constant" / "transportProperties").read_text()
@@ -170,7 +171,7 @@ def test_nonlocal_after_a_base_spin_up_keeps_flowing(tmp_path, foam_env):
     # the default spin-up, "auto": the base model until its rate has settled
     settings["run"].pop("spin_up")
     folder = case.write_case(config.from_mapping(settings), tmp_path / "auto")
-    record = run.run_configured(folder, progress=False)
+    record = spin_up_module.run_configured(folder, progress=False)
     handover = case.switch_time(folder)
     assert handover is not None and 5.0 < handover < 20.0
     assert (folder / f"{handover:g}" / "fluidity").is_file() and (folder / "28" / "fluidity").is_file()
@@ -230,7 +231,8 @@ def test_only_the_rate_form_of_the_local_fluidity_is_offered():
 
 
 def test_the_rise_of_A_from_the_local_model_lets_the_rate_form_yield_from_rest(tmp_path, foam_env):
-    from pysilo import case, config, post, run
+    from pysilo import case, config, post
+    from pysilo import spin_up as spin_up_module
 
     # Jumped to A = 0.5 from rest the rate form creeps: the material sits at
     # the eta_max cap, where g_l = |gd|/mu(I) is tiny, a fixed point. With A
@@ -245,7 +247,7 @@ def test_the_rise_of_A_from_the_local_model_lets_the_rate_form_yield_from_rest(t
         }
         run_config = config.from_mapping(settings)
         folder = case.write_case(run_config, tmp_path / name)
-        record = run.run_configured(folder, progress=False)
+        record = spin_up_module.run_configured(folder, progress=False)
         assert record.status == "completed"
         _, mass = post.grain_mass_history(folder, run_config.rheology.rho_bulk)
         drained[name] = mass[0] - mass[-1]
@@ -260,7 +262,8 @@ def test_the_start_gives_one_answer_from_rest_and_after_any_spin_up(tmp_path, fo
     the flow starts) and after the default start (the base model spun up
     for 5, 15 or 30, then A at once): one rate within 1% (measured 6.757,
     6.774, 6.771, 6.783; docs/extensions.md, "The start")."""
-    from pysilo import case, config, post, run
+    from pysilo import case, config, post
+    from pysilo import spin_up as spin_up_module
 
     rates = {}
     for spin_up in (0.0, 5.0, 15.0, 30.0):
@@ -275,7 +278,7 @@ def test_the_start_gives_one_answer_from_rest_and_after_any_spin_up(tmp_path, fo
         run_config = config.from_mapping(settings)
         assert run_config.continuation == (5.0 if spin_up == 0 else 0.0)
         folder = case.write_case(run_config, tmp_path / f"s{spin_up:g}")
-        assert run.run_configured(folder, progress=False).status == "completed"
+        assert spin_up_module.run_configured(folder, progress=False).status == "completed"
         t, mass = post.grain_mass_history(folder, run_config.rheology.rho_bulk)
         settled = t >= spin_up + 8.0  # the switch's transient is over
         rates[spin_up] = -np.polyfit(t[settled], mass[settled], 1)[0]

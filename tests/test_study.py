@@ -357,6 +357,7 @@ def test_extensions_of_one_scene_share_one_spin_up(tmp_path, foam_env):
     """The spin-up is run once for the cases of a scene, and a case that
     continues it gives the Q and the steps of the same case run on its own."""
     from pysilo import config, pipeline, results
+    from pysilo import spin_up as spin_up_module
 
     base = {**SMALL, "insert": {"top": 35.0, "shape": "diamond"}}
     base["run"] = {"end_time": 12.0, "spin_up": 3.0, "stop_tolerance": 0, "model": "dilatancy"}
@@ -365,7 +366,7 @@ def test_extensions_of_one_scene_share_one_spin_up(tmp_path, foam_env):
     table = study_module.run_study(study, tmp_path / "sweep", jobs=2)
     assert list(table.status) == ["completed", "completed"]
     (spin_up,) = (tmp_path / "sweep" / "spin-ups").iterdir()
-    done = pipeline.finished_spin_up(spin_up)
+    done = spin_up_module.finished_spin_up(spin_up)
     assert done["time_name"] == "3" and done["steps"] > 50
     assert (table.shared_spin_up_steps == done["steps"]).all()
     spec = study.cases()[0]
