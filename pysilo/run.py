@@ -96,7 +96,7 @@ def run_case(
 
     `stop_when(t)` is asked at every time step; when it answers True the
     solver writes its current time and stops, and the run counts as
-    'converged' (post.ConvergenceWatch stops once Q has converged). A
+    'converged' (watches.ConvergenceWatch stops once Q has converged). A
     KeyboardInterrupt raised by it interrupts the run as Ctrl-C would (the
     tests' interruption at a simulated time)."""
     case = Path(case)

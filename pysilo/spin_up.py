@@ -160,7 +160,7 @@ def run_spin_up(config: RunConfig, folder: Path | str, *, ranks: int = 1, progre
     resume = run.can_resume(folder)
     if not resume:
         write_case(config.spin_up_config(), folder, force=True)
-    record = run.run_configured(folder, ranks=ranks, resume=resume, progress=progress)
+    record = run_configured(folder, ranks=ranks, resume=resume, progress=progress)
     if record.status == "interrupted":
         raise KeyboardInterrupt
     if record.status != "completed":
