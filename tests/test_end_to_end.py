@@ -36,7 +36,8 @@ def test_two_shapes_end_to_end(tmp_path, foam_env, shape):
     assert record.status == "completed" and record.reached_time == pytest.approx(30.0)
     results = post.post_process(folder, record)
     q = results.flow_rate
-    assert q.Q > 0
+    # the reference silo's default mesh at the orifice (Q 30.4 without an insert)
+    assert q.Q == pytest.approx(30.4, rel=0.05)
     assert q.halves_difference < 0.05  # steady over the fit window
     assert q.window[1] - q.window[0] > 5.0
     s = results.static_fraction

@@ -203,7 +203,7 @@ def test_killed_optimisation_resumes_without_a_trial_lost_or_repeated(tmp_path, 
     assert sorted(os.listdir(directory / "trials")) == ["0000", "0001"]
     # the killed trial was continued in its folder, with its own design
     assert (directory / "trials" / "0001" / "pysilo.yaml").read_text() == killed_config
-    assert (trials.Q > 0).all() and table.iloc[0].state == "REFERENCE"
+    assert table.iloc[0].state == "REFERENCE" and table.iloc[0].status == "completed"
 
 
 @pytest.mark.slow

@@ -16,6 +16,11 @@ from pysilo import case as case_module
 from pysilo import study as study_module
 from pysilo.config import ConfigError
 
+#: The narrow silo's Q at 40 cells across with the default orifice levels:
+#: the reference silo's default mesh at the orifice, whose Q is 30.4
+#: (docs/accuracy.md); measured 30.0 with the diamond and 30.1 with the
+#: square by t = 12
+NARROW_Q = 30.4
 SMALL = {
     "silo": dict(NARROW_SILO),
     "insert": {"top": 35.0},
@@ -42,7 +47,11 @@ def test_tiny_sweep_records_its_failure_and_carries_on(tmp_path, foam_env):
     assert len(table) == 3
     done = table[table.status == "completed"]
     assert sorted(done["insert.shape"]) == ["diamond", "square"]
-    assert (done.Q > 0).all() and (done.cells > 0).all() and (done.wall_time > 0).all()
+    # the narrow silo's cells at the orifice are the reference silo's default
+    # mesh's, whose Q without an insert is 30.4: within the short run's fit
+    # uncertainty (about 0.8) and the narrow walls' effect
+    assert done.Q.to_numpy() == pytest.approx(NARROW_Q, rel=0.05)
+    assert (done.cells > 1000).all() and (done.wall_time > 0).all()
     failed = table[table.status == "failed"].iloc[0]
     assert failed["insert.shape"] == "circle" and "steady" in failed.reason
     on_disk = pd.read_parquet(tmp_path / "sweep" / "table.parquet")
@@ -129,7 +138,8 @@ def test_sweep_on_a_dask_cluster(tmp_path, foam_env):
         address = cluster.scheduler_address
         table = study_module.run_study(study, tmp_path / "on-dask", scheduler=address)
     assert list(table.status) == ["completed", "completed", "failed", "failed"]
-    assert (table.Q.iloc[:2] > 0).all() and table.reason.iloc[2:].str.contains("steady window").all()
+    assert table.Q.iloc[:2].to_numpy() == pytest.approx(NARROW_Q, rel=0.05)
+    assert table.reason.iloc[2:].str.contains("steady window").all()
     (spin_up,) = (tmp_path / "on-dask" / "spin-ups").iterdir()
     for spec in study.cases()[2:]:
         continued = case_module.shared_spin_up(tmp_path / "on-dask" / "cases" / spec.id)
