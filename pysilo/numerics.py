@@ -4,7 +4,7 @@ the one home of their defaults; the templates have none of their own."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from typing import Annotated, Literal, get_args
 
 from pydantic import StrictBool
@@ -73,23 +73,11 @@ class Numerics:
     )
 
     def values(self) -> dict[str, object]:
+        """The template values: every key by its own name, OpenFOAM's yes
+        and no for the switches."""
         return {
-            "momentum_predictor": "yes" if self.momentum_predictor else "no",
-            "n_outer_correctors": self.n_outer_correctors,
-            "n_correctors": self.n_correctors,
-            "max_co": self.max_co,
-            "max_alpha_co": self.max_alpha_co,
-            "max_delta_t": self.max_delta_t,
-            "delta_t": self.delta_t,
-            "adjust_time_step": "yes" if self.adjust_time_step else "no",
-            "consistent": "yes" if self.consistent else "no",
-            "consistent_max_ratio": self.consistent_max_ratio,
-            "max_viscous_number": self.max_viscous_number,
-            "ddt_phi_coeff": self.ddt_phi_coeff,
-            "n_alpha_correctors": self.n_alpha_correctors,
-            "pressure_smoother": self.pressure_smoother,
-            "pressure_tolerance": self.pressure_tolerance,
-            "pressure_rel_tol": self.pressure_rel_tol,
+            f.name: ("yes" if value else "no") if isinstance(value := getattr(self, f.name), bool) else value
+            for f in fields(self)
         }
 
 
