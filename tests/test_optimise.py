@@ -230,3 +230,26 @@ def test_small_real_optimisation_keeps_the_flow(tmp_path, foam_env):
     assert best.iloc[0].feasible and best.iloc[0].Q >= 0.9 * reference.Q
     # whether the guided trials beat the random start is the sampler's test,
     # on the measured landscape (test_the_guided_designs_beat_their_random_start)
+
+
+SEEDS, GUIDED_WINS, NEAR_BEST = 10, 7, 8
+
+
+def test_the_guided_designs_beat_their_random_start_on_the_measured_landscape():
+    """The optimiser's sampler on the surrogate of the measured 5 x 5 grid
+    (benchmarks/sampler_landscape.py): at the default budget of 12 designs,
+    4 of them random, the 8 guided ones find a better feasible design than
+    the random start in most seeds, and the search ends within 10% of the
+    grid's best in most. Measured over seeds 0 to 9: 8 and 10 (over 0 to 19:
+    18 and 18, where the random sampler's last 8 beat its first 4 in 11)."""
+    from surrogate import Landscape
+
+    landscape = Landscape.measured()
+    budget, startup = 12, max(3, 12 // 3)
+    beaten, near = 0, 0
+    for seed in range(SEEDS):
+        values = [landscape.value(w, g) for w, g in landscape.search(optimise.SAMPLER, seed, budget, startup)]
+        beaten += min(values[startup:]) < min(values[:startup])
+        near += min(values) <= 1.1 * landscape.grid_best
+    print(f"\nguided beat the random start in {beaten} of {SEEDS} seeds; within 10% of the grid's best in {near}")
+    assert beaten >= GUIDED_WINS and near >= NEAR_BEST
