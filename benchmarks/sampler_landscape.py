@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -45,6 +46,12 @@ GAPS = (2.34375, 60.0)
 KEPT = 0.95
 GRID_TABLE = Path(__file__).resolve().parent.parent / "tests" / "data" / "diamond-grid.csv"
 SAMPLERS = ("random", "sobol", "tpe", "grid")
+
+
+def optuna_warning() -> type[Warning]:
+    from optuna.exceptions import ExperimentalWarning
+
+    return ExperimentalWarning
 
 
 def measured_grid(root: Path, jobs: int) -> pd.DataFrame:
@@ -86,6 +93,7 @@ def searches(landscape: Landscape, sampler: str, seeds: int, budget: int) -> np.
 
 
 def main() -> int:
+    warnings.filterwarnings("ignore", category=optuna_warning())
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--seeds", type=int, default=20)
@@ -135,6 +143,17 @@ def main() -> int:
         "",
         *markdown_table(header, rows),
     ]
+    # the optimiser's default budget: do the designs after the random start beat it?
+    budget, startup = 12, max(3, 12 // 3)
+    for sampler in ("tpe", "random"):
+        wins = 0
+        for seed in range(args.seeds):
+            values = [landscape.value(w, g) for w, g in landscape.search(sampler, seed, budget, startup)]
+            wins += min(values[startup:]) < min(values[:startup])
+        lines.append(
+            f"\nAt {budget} designs, the first {startup} random: with {sampler}, the last {budget - startup} beat the "
+            f"first {startup} in {wins} of {args.seeds} seeds."
+        )
     text = "\n".join(lines) + "\n"
     print(text)
     if args.record:
