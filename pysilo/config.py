@@ -349,7 +349,8 @@ def _insert(section: str, silo: Silo, values: Any) -> Insert:
     if not isinstance(values, Mapping):
         raise ConfigError(f"{section} must be a mapping, got {values!r}")
     values = dict(values)
-    values.setdefault("x", silo.axis)
+    if values.get("x") is None:  # null, or not given: on the axis
+        values["x"] = silo.axis
     if "gap" in values and "top" not in values:
         values["top"] = None
     if values.get("vertices") is not None:

@@ -60,3 +60,17 @@ def test_the_key_tables_are_the_schemas():
     from pysilo import schema
 
     assert schema.key_tables() in (DOCS / "configuration.md").read_text()
+
+
+def test_the_documented_defaults_are_the_configurations():
+    # docs/configuration.md's "Every key and its default" block, read as a
+    # configuration file, is the configuration with nothing set
+    import yaml
+
+    from pysilo import config
+
+    page = (DOCS / "configuration.md").read_text()
+    block = page.split("## Every key and its default", 1)[1].split("```yaml", 1)[1].split("```", 1)[0]
+    documented = config.from_mapping(yaml.safe_load(block))
+    assert documented.to_mapping() == config.from_mapping({}).to_mapping()
+    assert documented.scene.insert.x == documented.scene.silo.axis  # x: null, on the axis
