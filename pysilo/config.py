@@ -449,3 +449,25 @@ def _build(section: str, cls: type, values: Mapping[str, Any]):
         return schema.build(section, cls, values)
     except schema.SchemaError as exc:
         raise ConfigError(str(exc)) from None
+
+
+#: Where docs/configuration.md holds the generated tables
+TABLES_BEGIN = "<!-- key tables: written by pysilo.config.write_key_tables('docs/configuration.md') -->"
+TABLES_END = "<!-- end of the key tables -->"
+
+
+def key_tables() -> str:
+    """The key tables of the sections the schema types, as docs/configuration.md holds them."""
+    blocks = [TABLES_BEGIN]
+    for name, cls in (("mesh", MeshSettings), ("rheology", MuIParameters), ("numerics", Numerics)):
+        blocks += ["", f"### {name}", "", *schema.key_table(name, cls)]
+    return "\n".join([*blocks, "", TABLES_END])
+
+
+def write_key_tables(page: Path | str) -> None:
+    """Replace the key tables in `page` (between TABLES_BEGIN and TABLES_END)."""
+    page = Path(page)
+    text = page.read_text()
+    start, end = text.index(TABLES_BEGIN), text.index(TABLES_END) + len(TABLES_END)
+    page.write_text(text[:start] + key_tables() + text[end:])
+

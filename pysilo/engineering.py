@@ -8,8 +8,12 @@ import math
 from dataclasses import dataclass
 
 from . import mesh_error
-from .post import MASS_FLOW_WALL_SHARE
 from .results import Results
+
+#: The share of the walls in contact with the grains where the grains move
+#: above which a silo discharges in mass flow (Jenike's definition: every
+#: grain moves whenever any is drawn), below it in funnel flow
+MASS_FLOW_WALL_SHARE = 0.95
 
 #: The fractions of the fill whose emptying time the results give
 EMPTYING_FRACTIONS = (0.5, 0.9)
@@ -38,7 +42,7 @@ class Engineering:
     static_mass_by_zone: dict[str, float]
     flow_pattern: str
     """"mass flow" where the grains move along at least
-    post.MASS_FLOW_WALL_SHARE of the walls, else "funnel flow"."""
+    MASS_FLOW_WALL_SHARE of the walls, else "funnel flow"."""
     wall_moving_share: float
 
     @property

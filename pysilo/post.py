@@ -17,7 +17,7 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -37,10 +37,7 @@ from .fields import (
     read_field,
 )
 from .geometry import mirrored
-from .results import Cost, FlowRate, Results, StaticFraction
-
-if TYPE_CHECKING:
-    from .run import RunRecord
+from .results import Cost, FlowRate, Results, RunRecord, StaticFraction
 
 STATIC_SPEED = 1e-3
 """|u| below which granular material counts as static (docs/model.md), in sqrt(g d)."""
@@ -255,12 +252,6 @@ def _longest_plateau(rate: NDArray, tolerance: float) -> slice:
         if right + 1 - left >= best[1] - best[0]:
             best = (left, right + 1)
     return slice(*best)
-
-
-#: The share of the walls in contact with the grains where the grains move
-#: above which a silo discharges in mass flow (Jenike's definition: every
-#: grain moves whenever any is drawn), below it in funnel flow
-MASS_FLOW_WALL_SHARE = 0.95
 
 
 def static_fraction(case: Path, config: RunConfig, time: str) -> StaticFraction:

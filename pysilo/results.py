@@ -58,12 +58,31 @@ class StaticFraction:
     of all the grains: above_insert, corners, walls, elsewhere."""
     wall_moving_share: float = float("nan")
     """The share of the grains next to the walls that move: the flow
-    pattern's criterion (post.MASS_FLOW_WALL_SHARE)."""
+    pattern's criterion (engineering.MASS_FLOW_WALL_SHARE)."""
+
+
+@dataclass
+class RunRecord:
+    """One run of the solver on a case (run.run_case): how far it got and what it cost."""
+
+    case: str
+    ranks: int
+    start_time: float
+    end_time: float
+    reached_time: float
+    steps: int
+    wall_time: float
+    status: str
+    """'completed', 'converged' (stopped once Q had converged), 'interrupted'
+    or 'diverged'."""
+
+    def to_dict(self) -> dict[str, object]:
+        return asdict(self)
 
 
 @dataclass(frozen=True)
 class Cost:
-    """What the run cost (run.RunRecord's figures)."""
+    """What the run cost (RunRecord's figures)."""
 
     steps: int
     wall_time: float

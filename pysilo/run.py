@@ -16,7 +16,6 @@ import signal
 import subprocess
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from foamlib import FoamFile
@@ -27,6 +26,7 @@ from .execution import available_cores
 from .fields import complete_field_times, times
 from .numerics import STOP_FILE
 from .progress import RunProgress
+from .results import RunRecord
 from .watches import DivergenceLimits, HangGuard, diagnose, fatal_reason, kill_group, limits_for
 
 logger = logging.getLogger(__name__)
@@ -39,23 +39,6 @@ class RunError(RuntimeError):
         super().__init__(message)
         self.case = case
         self.last_good_time = last_good_time
-
-
-@dataclass
-class RunRecord:
-    case: str
-    ranks: int
-    start_time: float
-    end_time: float
-    reached_time: float
-    steps: int
-    wall_time: float
-    status: str
-    """'completed', 'converged' (stopped once Q had converged), 'interrupted'
-    or 'diverged'."""
-
-    def to_dict(self) -> dict[str, object]:
-        return asdict(self)
 
 
 def has_run(case: Path) -> bool:

@@ -12,7 +12,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 from collections.abc import Mapping
-from pathlib import Path
 from typing import Annotated, Any, Literal, get_args, get_origin, get_type_hints
 
 from annotated_types import Ge, Gt, Le, Lt
@@ -171,33 +170,3 @@ def _kind(info: FieldInfo) -> tuple[type | None, tuple[Any, ...] | None, bool]:
     if get_origin(annotation) is Literal:
         return str, get_args(annotation), nullable
     return annotation if isinstance(annotation, type) else None, None, nullable
-
-
-#: Where docs/configuration.md holds the generated tables
-TABLES_BEGIN = "<!-- key tables: written by `python -m pysilo.schema docs/configuration.md` -->"
-TABLES_END = "<!-- end of the key tables -->"
-
-
-def key_tables() -> str:
-    """The key tables of the sections the schema types, as docs/configuration.md holds them."""
-    from .mesh import MeshSettings
-    from .numerics import Numerics
-    from .rheology import MuIParameters
-
-    blocks = [TABLES_BEGIN]
-    for name, cls in (("mesh", MeshSettings), ("rheology", MuIParameters), ("numerics", Numerics)):
-        blocks += ["", f"### {name}", "", *key_table(name, cls)]
-    return "\n".join([*blocks, "", TABLES_END])
-
-
-def write_key_tables(page: Path) -> None:
-    """Replace the key tables in `page` (between TABLES_BEGIN and TABLES_END)."""
-    text = page.read_text()
-    start, end = text.index(TABLES_BEGIN), text.index(TABLES_END) + len(TABLES_END)
-    page.write_text(text[:start] + key_tables() + text[end:])
-
-
-if __name__ == "__main__":
-    import sys
-
-    write_key_tables(Path(sys.argv[1]))

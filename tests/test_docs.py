@@ -56,10 +56,10 @@ def test_every_validation_record_says_where_it_came_from():
 
 
 def test_the_key_tables_are_the_schemas():
-    # regenerate with: .venv/bin/python -m pysilo.schema docs/configuration.md
-    from pysilo import schema
+    # regenerate: .venv/bin/python -c "from pysilo import config; config.write_key_tables('docs/configuration.md')"
+    from pysilo import config
 
-    assert schema.key_tables() in (DOCS / "configuration.md").read_text()
+    assert config.key_tables() in (DOCS / "configuration.md").read_text()
 
 
 def test_the_documented_defaults_are_the_configurations():
