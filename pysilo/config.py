@@ -470,4 +470,3 @@ def write_key_tables(page: Path | str) -> None:
     text = page.read_text()
     start, end = text.index(TABLES_BEGIN), text.index(TABLES_END) + len(TABLES_END)
     page.write_text(text[:start] + key_tables() + text[end:])
-
