@@ -30,9 +30,9 @@ from .numerics import (
     DILATANT_MODELS,
     EDGE_FAMILY_MAX_CO,
     ETA_AIR,
-    MODELS,
     NONLOCAL_MODELS,
     SILO_NUMERICS,
+    Model,
     Numerics,
     silo_numerics,
 )
@@ -60,6 +60,35 @@ class ConfigError(ValueError):
     """A configuration that cannot run; the message names the key and the value."""
 
 
+@schema.section
+class RunSection:
+    """The `run` section: each key's type, default and range. What relates
+    them (the spin-up within the run, a ramp only for a model that has it)
+    is RunConfig.validate's."""
+
+    end_time: float = schema.key(80.0, "the simulated time the run ends at, unless the automatic stop ends it", gt=0)
+    eta_air: float = schema.key(ETA_AIR, "the air's dynamic viscosity", gt=0)
+    model: Model = schema.key("base", "the rheology: base, dilatancy, nonlocal or both (docs/extensions.md)")
+    stop_tolerance: float = schema.key(
+        0.01, "stop once Q has converged within this relative tolerance (0: run to end_time)", ge=0, lt=1
+    )
+    spin_up: float | str = schema.key(
+        AUTO,
+        "an extension's base-model spin-up: until its rate settles, for a time, or none (from rest)",
+        allowed='a time in [0, end_time), or "auto"',
+    )
+    continuation: float | None = schema.key(
+        None, "the time over which the nonlocal A rises from 0", null="8 from rest, 0 after a spin-up"
+    )
+    dilatancy_onset: float | None = schema.key(
+        None, "the time over which the dilatancy's phi_grad rises from 0", null="5 for both after a spin-up, else 0"
+    )
+
+
+#: The run section's defaults, which RunConfig's fields take
+RUN = RunSection()
+
+
 @dataclass(frozen=True)
 class RunConfig:
     scene: Scene = field(default_factory=Scene)
@@ -67,21 +96,21 @@ class RunConfig:
     rheology: MuIParameters = field(default_factory=MuIParameters)
     numerics: Numerics | None = None
     """None: the model's defaults (numerics.silo_numerics)."""
-    end_time: float = 80.0
-    eta_air: float = ETA_AIR
-    model: str = "base"
-    stop_tolerance: float = 0.01
+    end_time: float = RUN.end_time
+    eta_air: float = RUN.eta_air
+    model: str = RUN.model
+    stop_tolerance: float = RUN.stop_tolerance
     """Stop once Q has converged within this relative tolerance (0: run to
     end_time). 0.01 stopped the default diamond at t = 35 with Q 0.02% from
     its value at t = 80 (README)."""
-    spin_up: float | str = "auto"
+    spin_up: float | str = RUN.spin_up
     """For an extension: "auto", the base model first, until its outflow rate
     has settled (watches.SettlingWatch), then the extension; or the simulated
     time the base model runs first (0: the extension from rest). Nothing for
     the base model itself. From rest with A at once the capped nonlocal model
     creeps; from a flowing state it flows, and reaches the state that a start
     from rest with A rising reaches (docs/extensions.md, "The start")."""
-    continuation: float | None = None
+    continuation: float | None = RUN.continuation
     """For the nonlocal models: the simulated time over which the nonlocal
     amplitude A rises linearly from 0 (the local model) to rheology.A, from
     the model's start (the spin-up's end, or t = 0); 0: A throughout; None:
@@ -89,7 +118,7 @@ class RunConfig:
     which reach one state, the one a discharge from rest reaches. A rise
     after a spin-up continues the local model's flow into another steady
     state (docs/extensions.md, "The start"), a choice the results name."""
-    dilatancy_onset: float | None = None
+    dilatancy_onset: float | None = RUN.dilatancy_onset
     """For the dilatant models: the simulated time over which the dilatancy's
     phi_grad rises linearly from 0 to rheology.phi_grad, from the model's
     start; 0: at once; None: the default, BOTH_DILATANCY_ONSET for `both`
@@ -203,14 +232,8 @@ class RunConfig:
             mesh_values(self.scene, self.mesh)
         except GeometryError as exc:
             raise ConfigError(str(exc)) from exc
-        if self.model not in MODELS:
-            raise ConfigError(f"run.model = {self.model!r} is unknown; allowed: {', '.join(MODELS)}")
-        if not isinstance(self.stop_tolerance, (int, float)) or not 0 <= self.stop_tolerance < 1:
-            raise ConfigError(f"run.stop_tolerance = {self.stop_tolerance!r} must be in [0, 1) (0: run to end_time)")
-        for name in ("end_time", "eta_air"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or value <= 0:
-                raise ConfigError(f"run.{name} = {value!r} must be a positive number")
+        run = {f.name: getattr(self, f.name) for f in dataclasses.fields(RunSection)}
+        _build("run", RunSection, run)
         if self.spin_up != AUTO and (
             not isinstance(self.spin_up, (int, float))
             or isinstance(self.spin_up, bool)
@@ -319,10 +342,7 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
         inserts = [_insert(f"inserts[{n}]", silo, values) for n, values in enumerate(listed, start=1)]
     else:
         inserts = [_insert("insert", silo, data.get("insert", {}))]
-    run = dict(data.get("run", {}))
-    _check_keys(
-        "run", run, {"end_time", "eta_air", "model", "stop_tolerance", "spin_up", "continuation", "dilatancy_onset"}
-    )
+    run = _build("run", RunSection, data.get("run", {}))
     config = RunConfig(
         scene=Scene(silo=silo, insert=inserts[0], more_inserts=tuple(inserts[1:])),
         mesh=_build("mesh", MeshSettings, data.get("mesh", {})),
@@ -330,15 +350,9 @@ def from_mapping(data: Mapping[str, Any]) -> RunConfig:
         numerics=_build(
             "numerics",
             Numerics,
-            {**_default_numerics(run.get("model", RunConfig.model), data.get("mesh", {})), **data.get("numerics", {})},
+            {**_default_numerics(run.model, data.get("mesh", {})), **data.get("numerics", {})},
         ),
-        end_time=run.get("end_time", RunConfig.end_time),
-        eta_air=run.get("eta_air", RunConfig.eta_air),
-        model=run.get("model", RunConfig.model),
-        stop_tolerance=run.get("stop_tolerance", RunConfig.stop_tolerance),
-        spin_up=run.get("spin_up", RunConfig.spin_up),
-        continuation=run.get("continuation", RunConfig.continuation),
-        dilatancy_onset=run.get("dilatancy_onset", RunConfig.dilatancy_onset),
+        **{f.name: getattr(run, f.name) for f in dataclasses.fields(RunSection)},
         material=material,
     )
     return config.validate()
@@ -432,15 +446,6 @@ def save(config: RunConfig, path: Path) -> Path:
     return Path(path)
 
 
-def _check_keys(section: str, values: Mapping[str, Any], allowed: set[str]) -> None:
-    unknown = set(values) - allowed
-    if unknown:
-        raise ConfigError(
-            f"unknown key(s) {', '.join(f'{section}.{k}' for k in sorted(unknown))}; "
-            f"allowed: {', '.join(sorted(allowed))}"
-        )
-
-
 def _build(section: str, cls: type, values: Mapping[str, Any]):
     """A section from its mapping, its keys and their types checked by the
     schema (the ranges too for numerics, mesh and rheology; the geometry
@@ -459,7 +464,7 @@ TABLES_END = "<!-- end of the key tables -->"
 def key_tables() -> str:
     """The key tables of the sections the schema types, as docs/configuration.md holds them."""
     blocks = [TABLES_BEGIN]
-    for name, cls in (("mesh", MeshSettings), ("rheology", MuIParameters), ("numerics", Numerics)):
+    for name, cls in (("mesh", MeshSettings), ("rheology", MuIParameters), ("numerics", Numerics), ("run", RunSection)):
         blocks += ["", f"### {name}", "", *schema.key_table(name, cls)]
     return "\n".join([*blocks, "", TABLES_END])
 

@@ -159,7 +159,8 @@ class Output:
 
 
 #: The rheology models (docs/model.md) and what each switches on.
-MODELS = ("base", "dilatancy", "nonlocal", "both")
+Model = Literal["base", "dilatancy", "nonlocal", "both"]
+MODELS = get_args(Model)
 #: the models with the pseudo-dilatancy, and those with the nonlocal fluidity
 DILATANT_MODELS = ("dilatancy", "both")
 NONLOCAL_MODELS = ("nonlocal", "both")

@@ -39,10 +39,12 @@ def key(
     lt: float | None = None,
     le: float | None = None,
     null: str | None = None,
+    allowed: str | None = None,
 ) -> Any:
     """A key's default, its range (gt, ge, lt, le) and what it is; `null`
-    says what null means where the key may be null."""
-    extra = {"null": null} if null is not None else None
+    says what null means where the key may be null, `allowed` the values in
+    words where the key's checks are the configuration's (not a range)."""
+    extra = {k: v for k, v in (("null", null), ("allowed", allowed)) if v is not None} or None
     return Field(default, description=description, gt=gt, ge=ge, lt=lt, le=le, json_schema_extra=extra)
 
 
@@ -96,6 +98,9 @@ def allowed(info: FieldInfo) -> str:
     """The values a key takes, in words: 'a positive number', 'a whole
     number from 0 to 3', 'true or false', ..., 'or null (...)'."""
     kind, choices, nullable = _kind(info)
+    given = (info.json_schema_extra or {}).get("allowed")  # type: ignore[union-attr]
+    if given:
+        return str(given)
     bounds = {type(m): m for m in info.metadata if isinstance(m, (Gt, Ge, Lt, Le))}
     if choices is not None:
         words = "one of " + ", ".join(map(str, choices))

@@ -30,12 +30,11 @@ from . import converged as converged_module
 from . import pipeline, run
 from . import results as results_module
 from . import spin_up as spin_up_module
-from .config import MODELS
 from .execution import Cases
 from .geometry import BUILT_IN_SHAPES
 from .mesh_error import estimate as estimate_mesh_error
 from .mesh_error import known_dt_error, measured_scene
-from .numerics import DILATANT_MODELS, NONLOCAL_MODELS, silo_numerics
+from .numerics import DILATANT_MODELS, MODELS, NONLOCAL_MODELS, silo_numerics
 from .progress import CaseProgress
 from .results import Results
 from .rheology import MuIParameters

@@ -4,6 +4,7 @@ import pytest
 
 from pysilo import config
 from pysilo.config import ConfigError
+from pysilo.numerics import MODELS
 
 
 def test_defaults_are_the_reference_case():
@@ -44,10 +45,10 @@ def test_yaml_and_toml_files_round_trip(tmp_path):
         ({"insert": {"shape": "diamond", "top": None, "gap": 0}}, "overlaps the orifice"),
         ({"rheology": {"mu_s": "lots"}}, "rheology.mu_s = 'lots' must be a positive number"),
         ({"insert": {"shape": "diamond", "top": None, "gap": 0.8}}, "less than one cell"),
-        ({"run": {"continuation": 5}}, "run.continuation = 5 ramps the nonlocal A, which run.model = 'base'"),
+        ({"run": {"continuation": 5}}, "run.continuation = 5.0 ramps the nonlocal A, which run.model = 'base'"),
         (
             {"run": {"model": "both", "spin_up": 15, "end_time": 20, "continuation": 5}},
-            r"run.continuation = 5 must be a time in \[0, end_time - spin_up = 5\)",
+            r"run.continuation = 5.0 must be a time in \[0, end_time - spin_up = 5\)",
         ),
     ],
 )
@@ -102,7 +103,7 @@ def test_a_spin_up_runs_at_the_base_models_step():
 def test_each_model_brings_its_own_numerics():
     from pysilo.numerics import NONLOCAL_MAX_CO
 
-    base, dilatancy, fluidity, both = (config.from_mapping({"run": {"model": m}}).numerics for m in config.MODELS)
+    base, dilatancy, fluidity, both = (config.from_mapping({"run": {"model": m}}).numerics for m in MODELS)
     # the extensions' face flux correction is coupled fully (docs/extensions.md,
     # docs/extensions.md); the base model keeps OpenFOAM's
     assert base.ddt_phi_coeff is None
@@ -198,9 +199,11 @@ def test_the_other_state_is_a_named_choice_and_the_jam_is_refused():
     assert "continued from the local model's flow" in continued.start
     with pytest.raises(ConfigError, match=r"run.dilatancy_onset = 0 with run.continuation = 0 after a spin-up"):
         config.from_mapping({"run": {"model": "both", "spin_up": 15, "continuation": 0, "dilatancy_onset": 0}})
-    with pytest.raises(ConfigError, match=r"run.dilatancy_onset = 2 ramps the dilatancy, which run.model = 'nonlocal'"):
+    ramped = r"run.dilatancy_onset = 2.0 ramps the dilatancy, which run.model = 'nonlocal'"
+    with pytest.raises(ConfigError, match=ramped):
         config.from_mapping({"run": {"model": "nonlocal", "dilatancy_onset": 2}})
-    with pytest.raises(ConfigError, match=r"run.dilatancy_onset = -1 must be a time in \[0, end_time - spin_up = 65\)"):
+    negative = r"run.dilatancy_onset = -1.0 must be a time in \[0, end_time - spin_up = 65\)"
+    with pytest.raises(ConfigError, match=negative):
         config.from_mapping({"run": {"model": "both", "spin_up": 15, "dilatancy_onset": -1}})
     assert (
         "creeps at the viscosity cap"
