@@ -93,8 +93,11 @@ def test_stopping_height_separates_flowing_from_creeping_layers():
 
 def test_incline_layer_stops_below_h_stop_and_flows_above(tmp_path, foam_env):
     h_stop = fluidity.stopping_height(0.8, PARAMS, surface_pressure=AIR).depth
-    thin = solver_cases.incline_stops(tmp_path / "thin", 0.8, 0.8 * h_stop, cells_per_diameter=4)
-    thick = solver_cases.incline_stops(tmp_path / "thick", 0.8, 1.2 * h_stop, cells_per_diameter=4)
+    # to t = 800: the thin layer's creep is 1.0001 of the 1D creep and the
+    # thick layer 0.957 of the 1D flow both there and at t = 1500, the
+    # thick one's last-tenth change 6.6e-5 (5.4e-6 at 1500)
+    thin = solver_cases.incline_stops(tmp_path / "thin", 0.8, 0.8 * h_stop, cells_per_diameter=4, end_time=800.0)
+    thick = solver_cases.incline_stops(tmp_path / "thick", 0.8, 1.2 * h_stop, cells_per_diameter=4, end_time=800.0)
     steady = fluidity.incline_velocity(1.2 * h_stop, 0.8, 1.2 * h_stop, PARAMS, surface_pressure=AIR)
     print(
         f"h_stop {h_stop:.3f}: surface velocity {thin.surface_velocity:.4g} at 0.8 h_stop, "
