@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -46,12 +45,6 @@ GAPS = (2.34375, 60.0)
 KEPT = 0.95
 GRID_TABLE = Path(__file__).resolve().parent.parent / "tests" / "data" / "diamond-grid.csv"
 SAMPLERS = ("random", "sobol", "tpe", "grid")
-
-
-def optuna_warning() -> type[Warning]:
-    from optuna.exceptions import ExperimentalWarning
-
-    return ExperimentalWarning
 
 
 def measured_grid(root: Path, jobs: int) -> pd.DataFrame:
@@ -93,7 +86,6 @@ def searches(landscape: Landscape, sampler: str, seeds: int, budget: int) -> np.
 
 
 def main() -> int:
-    warnings.filterwarnings("ignore", category=optuna_warning())
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--seeds", type=int, default=20)

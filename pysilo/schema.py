@@ -15,19 +15,16 @@ from collections.abc import Mapping
 from typing import Annotated, Any, Literal, get_args, get_origin, get_type_hints
 
 from annotated_types import Ge, Gt, Le, Lt
-from pydantic import ConfigDict, Field, TypeAdapter, ValidationError
+from pydantic import Field, TypeAdapter, ValidationError
 from pydantic.dataclasses import dataclass as pydantic_dataclass
 from pydantic.fields import FieldInfo
 
-#: Every section: frozen values; an int is not taken for a float's place
-#: silently only where the key is whole (strict ints), a float may be
-#: written as an int or, as YAML 1.1 reads 1.0e5, as a string
-SECTION = ConfigDict()
-
 
 def section(cls: type) -> type:
-    """A configuration section: a frozen dataclass checked on construction."""
-    return pydantic_dataclass(frozen=True, config=SECTION)(cls)
+    """A configuration section: a frozen dataclass checked on construction
+    (pydantic's lax mode: a float may be written as an int or, as YAML 1.1
+    reads 1.0e5, as a string; a whole key is strict, see Whole)."""
+    return pydantic_dataclass(frozen=True)(cls)
 
 
 def key(

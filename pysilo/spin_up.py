@@ -24,9 +24,7 @@ from .case import (
     EXTENSION_FILES,
     SHARED_SPIN_UP,
     _render_extension,
-    align_writes,
     fresh_folder,
-    keep_time_name,
     spin_up_pending,
     write_case,
 )
@@ -85,7 +83,9 @@ def run_configured(
 def switch_to_extension(case: Path, time: str) -> None:
     """After the spin-up: the extension's dictionaries in place, its fields
     (0.orig of the extension, e.g. fluidity) added at `time`, and the run's
-    own end time."""
+    own end time. The run that continues from `time` is a resumed one
+    (run.run_case), which keeps the folder's time name and lands its writes
+    on the end time."""
     case = Path(case)
     source = case / EXTENSION_DIR
     for name in EXTENSION_FILES:
@@ -94,8 +94,6 @@ def switch_to_extension(case: Path, time: str) -> None:
         if not (case / "0.orig" / field.name).exists():
             shutil.copyfile(field, case / time / field.name)
     shutil.copyfile(source / "system" / "controlDict", case / "system" / "controlDict")
-    keep_time_name(case, time)
-    align_writes(case, float(time))
     start_continuation(case, float(time))
     (source / "switched").write_text(time + "\n")
 

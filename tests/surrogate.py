@@ -81,14 +81,14 @@ class Landscape:
 
         optuna.logging.set_verbosity(optuna.logging.WARNING)
         startup = startup if startup is not None else max(3, budget // 3)
-        study = optuna.create_study(sampler=optimise.make_sampler(seed, startup, kind))
         space = {
             "width": FloatDistribution(float(self.widths[0]), float(self.widths[-1])),
             "gap": FloatDistribution(float(self.gaps[0]), float(self.gaps[-1])),
         }
         designs = []
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # optuna's experimental-feature notes
+            warnings.simplefilter("ignore")  # optuna's experimental-feature notes (the QMC sampler)
+            study = optuna.create_study(sampler=optimise.make_sampler(seed, startup, kind))
             for _ in range(budget):
                 trial = study.ask(space)
                 width, gap = trial.params["width"], trial.params["gap"]
