@@ -32,7 +32,7 @@ import record  # noqa: E402
 
 from pysilo import case, config, mesh_error, post, spin_up  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
-from pysilo.converged import extrapolate  # noqa: E402
+from pysilo.converged import extrapolate, richardson  # noqa: E402
 from pysilo.execution import run_all  # noqa: E402
 
 #: Scene name -> (configuration sections, role[, finest edge level]); every
@@ -131,17 +131,6 @@ def _rung_row(rung: Rung) -> dict | None:
         "steps": results.cost.steps,
         "wall_time": results.cost.wall_time,
     }
-
-
-def richardson(q0: float, q1: float, q2: float) -> tuple[float, float] | None:
-    """The converged Q and observed order of three meshes halving their
-    smallest cell (coarsest first), or None where the three do not converge
-    (not monotone, or the second step no smaller than the first)."""
-    d10, d21 = q1 - q0, q2 - q1
-    if d10 == 0 or d21 / d10 <= 0 or d21 / d10 >= 1:
-        return None
-    order = math.log(d10 / d21, 2)
-    return extrapolate(q1, q2, order), order
 
 
 def main() -> int:

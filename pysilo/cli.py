@@ -199,17 +199,17 @@ def _run_converged(args: argparse.Namespace) -> int:
     _say_domain(config)
     result = converged.run_converged(config, folder, ranks=args.np, force=args.force, progress=not args.quiet)
     for mesh in result.runs:
+        start = f"from the first mesh's flow at t = {mesh.start:g}, " if mesh.start else ""
         print(
-            f"{mesh.folder}: {mesh.edge_refinement} edge level(s), Q = {mesh.Q:.3f} +- {mesh.uncertainty:.3f}; "
-            f"{mesh.cells} cells, {mesh.steps} steps, wall time {mesh.wall_time:.0f} s"
+            f"{mesh.folder}: {mesh.edge_refinement} edge level(s), {start}Q = {mesh.Q:.3f} +- {mesh.uncertainty:.3f} "
+            f"over t in [{result.window[0]:g}, {result.window[1]:g}]; {mesh.cells} cells, {mesh.steps} steps, "
+            f"wall time {mesh.wall_time:.0f} s"
         )
-    low, high = result.order_range
     model = f"; the error model from the first mesh alone: {result.error_model_Q:.2f}" if result.error_model_Q else ""
     print(
-        f"{folder}: converged Q = {result.Q:.3f} +- {result.uncertainty:.3f} (the two meshes extrapolated at "
-        f"order {result.order:.2f}, the ladders' orders {low:.2f} to {high:.2f}){model}; cost "
-        f"{result.wall_time:.0f} s wall, {result.cost_ratio:.1f} times the first mesh's; "
-        f"{folder / converged.CONVERGED_NAME}"
+        f"{folder}: converged Q = {result.Q:.3f} +- {result.uncertainty:.3f} ({result.method}); the first mesh "
+        f"{100 * result.first_mesh_error:+.1f}%{model}; cost {result.wall_time:.0f} s wall, "
+        f"{result.cost_ratio:.1f} times the first mesh's; {folder / converged.CONVERGED_NAME}"
     )
     return 0
 
@@ -357,8 +357,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--converged",
         action="store_true",
-        help="also run the next mesh of the edge family and extrapolate: the converged Q, its uncertainty and "
-        "its cost (the case folder holds both meshes)",
+        help="also run the edge family's next two meshes from this run's flow and extrapolate: the converged Q, "
+        "its uncertainty and its cost (the case folder holds all three meshes)",
     )
     run.set_defaults(run=_run)
 

@@ -14,6 +14,7 @@ standard error and half the difference between the two halves' rates.
 
 from __future__ import annotations
 
+import dataclasses
 from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
@@ -147,20 +148,32 @@ def flow_rate(
             f"t = {t[start_index] if start_index < len(t) else t[-1]:.1f}, "
             f"too close to the end (t = {t[-1]:.1f}); run longer"
         )
-    (slope, _), cov = np.polyfit(tw, mw, 1, cov=True)
+    return dataclasses.replace(rate_over(tw, mw, phi_rho_s), overshoot=overshoot)
+
+
+def rate_over(t: NDArray, mass: NDArray, phi_rho_s: float, window: tuple[float, float] | None = None) -> FlowRate:
+    """Q fitted to the grain mass over `window` (default: all of `t`); its
+    uncertainty the larger of the fit's standard error and half the
+    difference between the window's two halves."""
+    if window is not None:
+        inside = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
+        t, mass = t[inside], mass[inside]
+    if len(t) < 10:
+        where = f" in t = [{window[0]:g}, {window[1]:g}]" if window is not None else ""
+        raise PostError(f"only {len(t)} samples of the grain mass{where}: run longer")
+    (slope, _), cov = np.polyfit(t, mass, 1, cov=True)
     q = -slope / phi_rho_s
     se = float(np.sqrt(cov[0, 0])) / phi_rho_s
-    mid = len(tw) // 2
-    q1 = -np.polyfit(tw[:mid], mw[:mid], 1)[0] / phi_rho_s
-    q2 = -np.polyfit(tw[mid:], mw[mid:], 1)[0] / phi_rho_s
+    mid = len(t) // 2
+    q1 = -np.polyfit(t[:mid], mass[:mid], 1)[0] / phi_rho_s
+    q2 = -np.polyfit(t[mid:], mass[mid:], 1)[0] / phi_rho_s
     return FlowRate(
         Q=float(q),
         uncertainty=float(max(se, 0.5 * abs(q1 - q2))),
-        window=(float(tw[0]), float(tw[-1])),
+        window=(float(t[0]), float(t[-1])),
         first_half=float(q1),
         second_half=float(q2),
         fit_standard_error=se,
-        overshoot=overshoot,
     )
 
 

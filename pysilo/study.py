@@ -373,15 +373,15 @@ def case_row(spec: CaseSpec, results: Results, folder: Path | None = None) -> di
 
 
 def _converged_columns(result: converged_module.ConvergedQ) -> dict[str, Any]:
-    """The two-mesh converged Q in place of the error model's estimate."""
-    coarse = result.runs[0]
+    """The measured converged Q in place of the error model's estimate."""
+    first = result.runs[0]
     return {
-        "Q_mesh_error": coarse.Q / result.Q - 1,
-        "Q_mesh_error_uncertainty": result.uncertainty * coarse.Q / result.Q**2,
+        "Q_mesh_error": result.first_mesh_error,
+        "Q_mesh_error_uncertainty": result.uncertainty * first.Q / result.Q**2,
         "Q_converged": result.Q,
         "Q_converged_uncertainty": result.uncertainty,
-        "mesh_error_note": f"converged on two meshes (order {result.order:.2f}); cost {result.cost_ratio:.1f} "
-        "times the case's own run",
+        "mesh_error_note": f"converged on {len(result.runs)} meshes ({result.method}); cost "
+        f"{result.cost_ratio:.1f} times the case's own run",
         "converged_wall_time": result.wall_time,
     }
 

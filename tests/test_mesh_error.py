@@ -158,16 +158,46 @@ def test_a_mesh_refined_at_the_edges_gets_the_familys_step_unless_the_user_sets_
     assert nonlocal_refined.numerics.max_co == pytest.approx(0.04)
 
 
-def test_two_meshes_extrapolate_at_the_familys_order():
-    # Q(h) = 36 - 20 h^1.15 at h and h/2
+def test_three_meshes_give_the_scenes_own_order_and_the_converged_q():
+    # Q(h) = 36 - 20 h^p at h, h/2 and h/4, for orders the ladders observed
     h = 0.3
-    coarse, fine = 36 - 20 * h**1.15, 36 - 20 * (h / 2) ** 1.15
-    assert converged.extrapolate(coarse, fine, 1.15) == pytest.approx(36.0, rel=1e-12)
-    assert converged.extrapolate(coarse, fine, 1.0) > 36.0 > converged.extrapolate(coarse, fine, 1.3)
-    finer = converged.finer_config(config.from_mapping({}))
-    assert finer.mesh.edge_refinement == 1 and finer.numerics.max_co == 0.125
-    again = converged.finer_config(finer)
-    assert again.mesh.edge_refinement == 2
+    for order in (0.8, 1.18, 1.67):
+        values = [36 - 20 * (h / 2**k) ** order for k in range(3)]
+        q, p = converged.richardson(*values)
+        assert q == pytest.approx(36.0, rel=1e-12) and p == pytest.approx(order, rel=1e-12)
+        assert converged.extrapolate(values[1], values[2], order) == pytest.approx(36.0, rel=1e-12)
+    # steps that grow, or change sign, give no order
+    assert converged.richardson(30.0, 31.0, 33.0) is None
+    assert converged.richardson(34.3, 33.6, 34.1) is None
+    finer = converged.finer_config(config.from_mapping({}), 2, end_time=22.0)
+    assert finer.mesh.edge_refinement == 2 and finer.numerics.max_co == 0.125
+    assert finer.end_time == 22.0 and finer.stop_tolerance == 0.0
+
+
+def test_the_converged_qs_uncertainty_carries_the_meshes_own_through_the_extrapolation():
+    runs = [
+        converged.MeshRun("m", k, q, u, 0.0 if k == 0 else 10.0, 1000, 10.0 * 3**k, 11000)
+        for k, (q, u) in enumerate([(30.34, 0.03), (33.21, 0.13), (34.48, 0.14)])
+    ]
+    result = converged._extrapolated(runs, (15.0, 20.0), None)
+    assert result.Q == pytest.approx(35.48, abs=0.01) and result.order == pytest.approx(1.18, abs=0.01)
+    assert "own order" in result.method
+    # by hand: Q = Q2 + d2^2 / (d1 - d2); dQ/dQ2 = 1 + (2 d2 (d1 - d2) + d2^2) / (d1 - d2)^2, and so on
+    d1, d2 = 33.21 - 30.34, 34.48 - 33.21
+    by_q0, by_q2 = d2**2 / (d1 - d2) ** 2, 1 + (2 * d2 * (d1 - d2) + d2**2) / (d1 - d2) ** 2
+    by_q1 = -(by_q0 + by_q2 - 1)
+    # the finer meshes' bias from their mapped start moves both together, by dQ/dQ1 Q1 b + dQ/dQ2 Q2 b
+    bias = abs(by_q1 * 33.21 + by_q2 * 34.48) * converged.MAPPED_START_BIAS
+    expected = math.hypot(by_q0 * 0.03, by_q1 * 0.13, by_q2 * 0.14) + bias
+    assert result.uncertainty == pytest.approx(expected, rel=1e-2)
+    # a common bias largely cancels: it moves Q by far less than it moves the finest mesh
+    assert bias < 0.5 * converged.MAPPED_START_BIAS * 34.48
+    assert result.cost_ratio == pytest.approx(13.0) and result.first_mesh_error == pytest.approx(30.34 / result.Q - 1)
+    # meshes that give no order fall back to the two finest at the ladders' median order, with its spread
+    rising = [dataclasses.replace(r, Q=q) for r, q in zip(runs, (30.0, 31.0, 33.0))]
+    fallback = converged._extrapolated(rising, (15.0, 20.0), None)
+    assert fallback.Q == pytest.approx(converged.extrapolate(31.0, 33.0, converged.family_order()))
+    assert "do not converge monotonically" in fallback.method and fallback.uncertainty > 1.0
 
 
 def test_converged_refuses_what_the_edge_family_cannot_do_before_anything_runs():
@@ -181,10 +211,10 @@ def test_converged_refuses_what_the_edge_family_cannot_do_before_anything_runs()
 
 
 @pytest.mark.slow
-def test_a_study_case_asks_for_its_converged_q_and_gets_two_meshes_extrapolated(tmp_path, foam_env):
+def test_a_study_case_asks_for_its_converged_q_and_gets_three_meshes_extrapolated(tmp_path, foam_env):
     """A study with `converged: true` runs each case on its mesh and on the
-    edge family's next one (at max Co 0.125), reports their extrapolation
-    in its table, and on a second run reuses both meshes."""
+    edge family's next two (at max Co 0.125) from its flow, reports their
+    extrapolation in its table, and on a second run reuses all three."""
     from solver_cases import NARROW_SILO
 
     from pysilo import results
@@ -194,7 +224,7 @@ def test_a_study_case_asks_for_its_converged_q_and_gets_two_meshes_extrapolated(
     file.write_text(
         "name: converged\nconverged: true\n"
         f"base: {{silo: {dict(NARROW_SILO)}, insert: {{shape: none}}, mesh: {{cells_across: 40}}, "
-        "run: {end_time: 12, stop_tolerance: 0}}\n"
+        "run: {end_time: 20, stop_tolerance: 0}}\n"
         "grid: {silo.fill_height: [50.0]}\n"
     )
     study = study_module.load_study(str(file))
@@ -202,21 +232,27 @@ def test_a_study_case_asks_for_its_converged_q_and_gets_two_meshes_extrapolated(
     assert list(table.status) == ["completed"]
     (case,) = (tmp_path / "sweep" / "cases").iterdir()
     result = converged.load(case)
-    coarse, fine = result.runs
-    finer = results.load(case / converged.FINER).config
-    assert finer.mesh.edge_refinement == 1 and finer.numerics.max_co == 0.125
-    # the finer mesh raises Q, and the extrapolation goes beyond it at the family's order
-    assert coarse.Q < fine.Q < result.Q
-    assert result.Q == pytest.approx(fine.Q + (fine.Q - coarse.Q) / (2**result.order - 1), rel=1e-12)
-    assert 0 < result.uncertainty < result.Q - coarse.Q
-    assert result.cost_ratio == pytest.approx((coarse.wall_time + fine.wall_time) / coarse.wall_time)
+    first, finer, finest = result.runs
+    assert [r.edge_refinement for r in result.runs] == [0, 1, 2]
+    finest_config = config.load(case / converged.FINER[1] / "pysilo.yaml")
+    assert finest_config.numerics.max_co == 0.125 and finest_config.end_time == result.window[1]
+    # the finer meshes start inside the first one's steady window, and Q counts after their relaxation
+    window = results.load(case).flow_rate.window
+    assert window[0] <= finer.start == finest.start <= window[1] - converged.RELAXATION - converged.MEASURE
+    assert result.window == pytest.approx((finer.start + converged.RELAXATION, finer.start + 10.0))
+    # the finer meshes raise Q, and the extrapolation goes beyond them
+    assert first.Q < finer.Q < finest.Q
+    if "own order" in result.method:
+        assert result.Q == pytest.approx(converged.richardson(first.Q, finer.Q, finest.Q)[0], rel=1e-12)
+    assert result.Q > finest.Q and 0 < result.uncertainty
+    assert result.cost_ratio == pytest.approx(sum(r.wall_time for r in result.runs) / first.wall_time)
     row = table.iloc[0]
-    assert row.Q == pytest.approx(coarse.Q) and row.Q_converged == pytest.approx(result.Q)
-    assert row.Q_mesh_error == pytest.approx(coarse.Q / result.Q - 1) and "two meshes" in row.mesh_error_note
-    # a second run finds both meshes done and runs nothing
+    assert row.Q_converged == pytest.approx(result.Q)
+    assert row.Q_mesh_error == pytest.approx(first.Q / result.Q - 1) and "3 meshes" in row.mesh_error_note
+    # a second run finds the meshes done and runs nothing
     again = study_module.run_study(study, tmp_path / "sweep", jobs=1, progress=False)
     assert again.Q_converged.iloc[0] == pytest.approx(result.Q, rel=1e-12)
-    assert converged.load(case).runs[1].steps == fine.steps
+    assert converged.load(case).runs[2].steps == finest.steps
 
 
 def test_a_study_refuses_converged_for_a_model_without_a_family(tmp_path):
