@@ -149,44 +149,6 @@ def test_coarse_silo_runs_with_the_nonlocal_model(tmp_path, foam_env):
     )
 
 
-def test_nonlocal_after_a_base_spin_up_keeps_flowing(tmp_path, foam_env):
-    from pysilo import case, config, post, results
-    from pysilo import spin_up as spin_up_module
-
-    settings = {
-        "silo": dict(NARROW_SILO),
-        "insert": {"shape": "none"},
-        # uniform: the nonlocal step is Courant-limited, and the orifice
-        # levels' cells would make it four times smaller
-        "mesh": {"cells_across": 40, "orifice_refinement": 0},
-        "run": {"end_time": 28.0, "model": "nonlocal", "spin_up": 15.0},
-    }
-    folder = case.write_case(config.from_mapping(settings), tmp_path / "spun")
-    record = spin_up_module.run_configured(folder, progress=False)
-    assert record.status == "completed" and record.reached_time == pytest.approx(28.0)
-    assert (folder / "15" / "fluidity").is_file() and (folder / "28" / "fluidity").is_file()
-    assert "muINonlocal" in (folder / "constant" / "transportProperties").read_text()
-    q = post.post_process(folder, record).flow_rate
-    assert q.window[0] >= 15.0
-    print(f"nonlocal after a 15-unit base spin-up, narrow silo: Q = {q.Q:.3f} +- {q.uncertainty:.3f} over {q.window}")
-    assert q.Q > 10.0  # flows: from rest the same silo creeps at about 0.3
-
-    # the default spin-up, "auto": the base model until its rate has settled
-    settings["run"].pop("spin_up")
-    folder = case.write_case(config.from_mapping(settings), tmp_path / "auto")
-    record = spin_up_module.run_configured(folder, progress=False)
-    handover = case.switch_time(folder)
-    assert handover is not None and 5.0 < handover < 20.0
-    assert (folder / f"{handover:g}" / "fluidity").is_file() and (folder / "28" / "fluidity").is_file()
-    auto = post.post_process(folder, record)
-    assert results.load(folder).spin_up_end == pytest.approx(handover)
-    assert auto.flow_rate.window[0] >= handover
-    print(
-        f"spin-up auto: handed over at t = {handover:g}, Q = {auto.flow_rate.Q:.3f} +- {auto.flow_rate.uncertainty:.3f}"
-    )
-    assert auto.flow_rate.Q == pytest.approx(q.Q, rel=0.01)  # measured 0.03% apart
-
-
 def test_spin_up_auto_fails_where_the_rate_never_settles(tmp_path):
     from pysilo import case, config, watches
 
@@ -262,28 +224,45 @@ def test_the_rise_of_A_from_the_local_model_lets_the_rate_form_yield_from_rest(t
 
 def test_the_start_gives_one_answer_from_rest_and_after_any_spin_up(tmp_path, foam_env):
     """The narrow silo's settled rate from rest (A rising from 0 over 5 as
-    the flow starts) and after the default start (the base model spun up
-    for 5, 15 or 30, then A at once): one rate within 1% (measured 6.757,
-    6.774, 6.771, 6.783; docs/extensions.md, "The start")."""
-    from pysilo import case, config, post
+    the flow starts), after the default start ("auto": the base model until
+    its rate settles, then A at once) and after spin-ups of 15 and 30: one
+    rate within 1% (measured 6.757 from rest, 6.773 after auto's hand-over
+    at 17.6, 6.771 and 6.781 after 15 and 30; docs/extensions.md, "The start"). The run after a spin-up switches
+    to the nonlocal model there, and its Q's window starts after it."""
+    from pysilo import case, config, post, results
     from pysilo import spin_up as spin_up_module
 
     rates = {}
-    for spin_up in (0.0, 5.0, 15.0, 30.0):
+    for spin_up in (0.0, "auto", 15.0, 30.0):
         # from rest A rises as the flow starts; after a spin-up the default
         start = {"continuation": 5.0} if spin_up == 0 else {}
+        end = 32.0 if spin_up == "auto" else spin_up + 14.0
         settings = {
             "silo": dict(NARROW_SILO),
             "insert": {"shape": "none"},
+            # uniform: the nonlocal step is Courant-limited, and the orifice
+            # levels' cells would make it four times smaller
             "mesh": {"cells_across": 40, "orifice_refinement": 0},
-            "run": {"model": "nonlocal", "spin_up": spin_up, "end_time": spin_up + 14.0, "stop_tolerance": 0, **start},
+            "run": {"model": "nonlocal", "spin_up": spin_up, "end_time": end, "stop_tolerance": 0, **start},
         }
         run_config = config.from_mapping(settings)
         assert run_config.continuation == (5.0 if spin_up == 0 else 0.0)
-        folder = case.write_case(run_config, tmp_path / f"s{spin_up:g}")
-        assert spin_up_module.run_configured(folder, progress=False).status == "completed"
+        folder = case.write_case(run_config, tmp_path / f"s{spin_up}")
+        record = spin_up_module.run_configured(folder, progress=False)
+        assert record.status == "completed" and record.reached_time == pytest.approx(end)
+        handover = case.switch_time(folder) if spin_up else 0.0
+        if spin_up == "auto":
+            assert handover is not None and 5.0 < handover < 20.0
+        elif spin_up:
+            assert handover == pytest.approx(spin_up)
+        if spin_up:
+            assert (folder / f"{handover:g}" / "fluidity").is_file() and (folder / f"{end:g}" / "fluidity").is_file()
+            assert "muINonlocal" in (folder / "constant" / "transportProperties").read_text()
+        if spin_up in ("auto", 15.0):
+            q = post.post_process(folder, record).flow_rate
+            assert results.load(folder).spin_up_end == pytest.approx(handover) and q.window[0] >= handover
         t, mass = post.grain_mass_history(folder, run_config.rheology.rho_bulk)
-        settled = t >= spin_up + 8.0  # the switch's transient is over
+        settled = t >= handover + 8.0  # the switch's transient is over
         rates[spin_up] = -np.polyfit(t[settled], mass[settled], 1)[0]
     print("narrow silo, grain-mass rate once settled, from rest (0) and by spin-up:", rates)
     assert max(rates.values()) - min(rates.values()) <= 0.01 * np.mean(list(rates.values()))
