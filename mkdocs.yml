@@ -18,6 +18,7 @@ nav:
   - The solver: solver.md
   - Studies: studies.md
   - The optimiser: optimiser.md
+  - 3d bins: bin.md
   - Accuracy and cost: accuracy.md
   - Validation records:
       - validation/index.md

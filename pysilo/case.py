@@ -12,7 +12,7 @@ from foamlib import FoamFile
 from . import config as config_module
 from . import foam
 from .config import RunConfig
-from .mesh import MeshQuality, check, mesh_values, refuse_unusable_mesh, write_surfaces
+from .mesh import MeshQuality, check, refuse_unusable_mesh, write_surfaces
 from .numerics import Output, transport_values
 from .templating import render_case
 
@@ -35,7 +35,7 @@ def case_values(config: RunConfig, solver: str = "granularInterFoam") -> dict[st
     """Every template value of a silo case; another `solver` (stock interFoam,
     for comparisons) loads the muI library itself."""
     params = config.rheology
-    mesh = mesh_values(config.scene, config.mesh)
+    mesh = config.mesh_values()
     top = float(mesh["height"])  # type: ignore[arg-type]
     fill = config.scene.silo.fill_height
     return {
@@ -105,6 +105,8 @@ def write_case(config: RunConfig, case: Path, force: bool = False, solver: str =
 
 def _layers(config: RunConfig) -> list[str]:
     """The template layers of `config`'s case."""
+    if config.scene.silo.is_3d:
+        return ["common", "silo", "bin"]
     return ["common", "silo"] + (["silo_insert"] if config.scene.cut else [])
 
 

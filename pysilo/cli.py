@@ -77,7 +77,7 @@ def _mesh(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     folder = case_module.write_case(config, Path(args.case), force=args.force)
     quality = case_module.mesh_quality(config, folder)
-    measure = "volume" if config.scene.silo.axisymmetric else "area"
+    measure = "volume" if config.scene.silo.axisymmetric or config.scene.silo.is_3d else "area"
     print(
         f"{folder}: {quality.cells} cells, checkMesh {'OK' if quality.ok else 'FAILED'}, "
         f"max non-orthogonality {quality.max_non_orthogonality:.1f}, insert {measure} "
@@ -146,7 +146,18 @@ def _print_results(folder: Path, results: Results) -> None:
 
 
 def _say_domain(config: config_module.RunConfig) -> None:
-    if config.scene.silo.axisymmetric:
+    if config.scene.silo.is_3d and config.domain != "full":
+        planes = " and ".join(
+            {"x": "across the width's middle", "z": "across the depth's middle"}[p] for p in config.symmetry_planes
+        )
+        print(
+            f"{config.domain} domain: the bin is its own mirror image {planes}, so only a {config.domain} is meshed; "
+            "Q (a volume per time), the static fractions and the pictures are the whole bin's "
+            "(mesh.half=false for the full domain)"
+        )
+    elif config.scene.silo.is_3d:
+        pass
+    elif config.scene.silo.axisymmetric:
         print(
             "axisymmetric: the half domain turned about the axis as a wedge; Q (a volume per time) and the "
             "static fractions (by volume) are the whole silo's"

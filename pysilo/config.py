@@ -24,6 +24,7 @@ from typing import Any
 import yaml
 
 from . import schema, units
+from .bin_mesh import bin_values
 from .geometry import WEDGE_ANGLE, GeometryError, Insert, Scene, Silo
 from .mesh import MeshSettings, mesh_values, resolve_half
 from .numerics import (
@@ -144,10 +145,30 @@ class RunConfig:
     @property
     def domain(self) -> str:
         """'half' (the left half, mirrored: a symmetric scene), 'full', or
-        'wedge' (an axisymmetric silo's half domain turned about its axis)."""
+        'wedge' (an axisymmetric silo's half domain turned about its axis);
+        a 3d bin's 'quarter', 'half' or 'full' by the mirror planes it has."""
         if self.scene.silo.axisymmetric:
             return "wedge"
+        if self.scene.silo.is_3d:
+            return {0: "full", 1: "half", 2: "quarter"}[len(self.symmetry_planes)]
         return "half" if self.mesh.half else "full"
+
+    def mesh_values(self) -> dict[str, object]:
+        """The mesh's template values: the planar or axisymmetric silo's, or a 3d bin's."""
+        if not self.scene.silo.is_3d:
+            return mesh_values(self.scene, self.mesh)
+        self.scene.validate()
+        self.mesh.validate()
+        return bin_values(self.scene, self.mesh, self.symmetry_planes)
+
+    @property
+    def symmetry_planes(self) -> tuple[str, ...]:
+        """The mirror planes the mesh ends at: "x" (the half domain's axis, or
+        a 3d bin's plane across its width's middle) and "z" (a 3d bin's across
+        its depth's middle)."""
+        if not self.mesh.half:
+            return ()
+        return self.scene.silo.bin_symmetry if self.scene.silo.is_3d else ("x",)
 
     @property
     def domain_share(self) -> float:
@@ -156,7 +177,7 @@ class RunConfig:
         meridional areas times r sin(angle))."""
         if self.scene.silo.axisymmetric:
             return math.sin(math.radians(WEDGE_ANGLE)) / (2 * math.pi)
-        return 0.5 if self.mesh.half else 1.0
+        return 0.5 ** len(self.symmetry_planes)
 
     @property
     def has_spin_up(self) -> bool:
@@ -229,7 +250,7 @@ class RunConfig:
         try:
             self.scene.validate()
             self.mesh.validate()
-            mesh_values(self.scene, self.mesh)
+            self.mesh_values()
         except GeometryError as exc:
             raise ConfigError(str(exc)) from exc
         run = {f.name: getattr(self, f.name) for f in dataclasses.fields(RunSection)}

@@ -60,18 +60,19 @@ def engineering(results: Results) -> Engineering:
     material = config.material
     if material is None:
         raise ValueError("the results have no material: give one (material: ...) for SI figures")
-    axisymmetric = config.scene.silo.axisymmetric
+    # Q is a volume per time in a cylinder and a 3d bin, per unit depth in a planar silo
+    volume_rate = config.scene.silo.axisymmetric or config.scene.silo.is_3d
     q = results.flow_rate
-    bulk_mass = material.mass_rate(1.0, axisymmetric) * material.time  # kg per unit of bulk area or volume
+    bulk_mass = material.mass_rate(1.0, volume_rate) * material.time  # kg per unit of bulk area or volume
     error = mesh_error.estimate(config)
-    corrected = None if error.signed is None else material.mass_rate(error.corrected(q.Q), axisymmetric)
+    corrected = None if error.signed is None else material.mass_rate(error.corrected(q.Q), volume_rate)
     s = results.static_fraction
     static_bulk = s.total * results.bulk_at_static
     return Engineering(
         material=material.name,
-        per_depth=not axisymmetric,
-        mass_rate=material.mass_rate(q.Q, axisymmetric),
-        mass_rate_uncertainty=material.mass_rate(q.uncertainty, axisymmetric),
+        per_depth=not volume_rate,
+        mass_rate=material.mass_rate(q.Q, volume_rate),
+        mass_rate_uncertainty=material.mass_rate(q.uncertainty, volume_rate),
         mass_rate_mesh_corrected=corrected,
         fill_mass=results.fill_bulk * bulk_mass,
         emptying_time={

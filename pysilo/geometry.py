@@ -20,7 +20,7 @@ SHAPES = (*BUILT_IN_SHAPES, "polygon")
 #: The reference orifice width W (docs/model.md); inserts default to sizes in W.
 REFERENCE_ORIFICE = 9.375
 MIN_CELLS_ACROSS_ORIFICE = 8
-GEOMETRIES = ("planar", "axisymmetric")
+GEOMETRIES = ("planar", "axisymmetric", "3d")
 #: The angle of the wedge an axisymmetric silo is meshed as (degrees): its
 #: cells' volumes are their meridional areas times r sin(angle), so the
 #: whole silo holds 2 pi / sin(angle) times the wedge's grains
@@ -45,7 +45,17 @@ class Silo:
     """"planar": a 2D silo (Q per unit depth); "axisymmetric": a cylinder of
     diameter `width` with a circular orifice of diameter `orifice` (and a
     conical hopper), the revolution of the planar scene about its axis (Q a
-    volume per time)."""
+    volume per time); "3d": a rectangular bin `width` x `depth` with a flat
+    base and a rectangular outlet `orifice` x `outlet_depth` (Q a volume per
+    time)."""
+    depth: float | None = None
+    """A 3d bin's extent across (z); None: `width`, a square bin."""
+    outlet_depth: float | None = None
+    """A 3d bin's outlet extent in z; None: `orifice`, a square outlet; longer: a slot."""
+    outlet_x: float | None = None
+    """A 3d bin's outlet centre in x; None: the middle of the width."""
+    outlet_z: float | None = None
+    """A 3d bin's outlet centre in z; None: the middle of the depth."""
 
     def validate(self) -> None:
         for name in ("width", "height", "fill_height", "orifice"):
@@ -58,6 +68,7 @@ class Silo:
             )
         if self.geometry not in GEOMETRIES:
             raise GeometryError(f"silo.geometry = {self.geometry!r} is unknown; allowed: {', '.join(GEOMETRIES)}")
+        self._validate_bin()
         angle = self.hopper_angle
         if isinstance(angle, bool) or not isinstance(angle, (int, float)) or not 0 < angle <= 90:
             raise GeometryError(
@@ -70,6 +81,68 @@ class Silo:
                 f"silo.fill_height = {self.fill_height:g}; the hopper must be below the fill (a wider angle, "
                 "or a higher fill)"
             )
+
+    def _validate_bin(self) -> None:
+        """The 3d keys: only for a 3d bin, and its outlet inside its base."""
+        bin_keys = ("depth", "outlet_depth", "outlet_x", "outlet_z")
+        if not self.is_3d:
+            for name in bin_keys:
+                if getattr(self, name) is not None:
+                    raise GeometryError(
+                        f"silo.{name} = {getattr(self, name)!r} applies to a 3d bin only "
+                        f"(silo.geometry = '3d'; got {self.geometry!r})"
+                    )
+            return
+        for name in ("depth", "outlet_depth"):
+            if getattr(self, name) is not None:
+                _require_positive(f"silo.{name}", getattr(self, name))
+        if self.hopper_angle != 90.0:
+            raise GeometryError(
+                f"silo.hopper_angle = {self.hopper_angle:g}: a 3d bin has a flat base (90) in this version"
+            )
+        for name, (low, high), span in (
+            ("outlet_x", self.outlet_x_span, self.width),
+            ("outlet_z", self.outlet_z_span, self.bin_depth),
+        ):
+            if low < -1e-9 or high > span + 1e-9:
+                raise GeometryError(
+                    f"silo.{name} = {getattr(self, name)!r} puts the outlet from {low:g} to {high:g}, outside "
+                    f"the base (0 to {span:g})"
+                )
+
+    @property
+    def is_3d(self) -> bool:
+        return self.geometry == "3d"
+
+    @property
+    def bin_depth(self) -> float:
+        """A 3d bin's extent in z (its width where silo.depth is unset)."""
+        return self.width if self.depth is None else self.depth
+
+    @property
+    def bin_symmetry(self) -> tuple[str, ...]:
+        """The planes a 3d bin is its own mirror image in: "x" (across the
+        width's middle) where the outlet is centred in x, "z" (across the
+        depth's middle) where it is centred in z."""
+        planes = []
+        if abs(sum(self.outlet_x_span) - self.width) < 1e-9 * self.width:
+            planes.append("x")
+        if abs(sum(self.outlet_z_span) - self.bin_depth) < 1e-9 * self.bin_depth:
+            planes.append("z")
+        return tuple(planes)
+
+    @property
+    def outlet_x_span(self) -> tuple[float, float]:
+        """The outlet's extent in x: the orifice about outlet_x (or the axis)."""
+        centre = self.axis if self.outlet_x is None else self.outlet_x
+        return (centre - 0.5 * self.orifice, centre + 0.5 * self.orifice)
+
+    @property
+    def outlet_z_span(self) -> tuple[float, float]:
+        """A 3d bin's outlet extent in z: outlet_depth (or the orifice) about outlet_z (or the middle)."""
+        length = self.orifice if self.outlet_depth is None else self.outlet_depth
+        centre = 0.5 * self.bin_depth if self.outlet_z is None else self.outlet_z
+        return (centre - 0.5 * length, centre + 0.5 * length)
 
     @property
     def has_hopper(self) -> bool:
@@ -117,8 +190,8 @@ class Silo:
 
     def base_outline(self) -> NDArray[np.float64]:
         """The base as a polyline from the left wall to the right: the hopper
-        walls (if any) and the orifice."""
-        o0, o1 = self.orifice_span
+        walls (if any) and the orifice (a 3d bin's outlet, in x)."""
+        o0, o1 = self.outlet_x_span
         h = self.hopper_height
         return np.array([(0.0, h), (o0, 0.0), (o1, 0.0), (self.width, h)])
 
@@ -339,6 +412,11 @@ class Scene:
 
     def validate(self) -> None:
         self.silo.validate()
+        if self.silo.is_3d and (self.insert.shape != "none" or self.more_inserts):
+            raise GeometryError(
+                f"insert.shape = {self.insert.shape!r}: a 3d bin takes no insert in this version; set insert.shape "
+                "to none (and give no inserts list)"
+            )
         if self.more_inserts and any(i.shape == "none" for i in (self.insert, *self.more_inserts)):
             raise GeometryError("inserts: shape 'none' cannot be one of several inserts; leave it out of the list")
         for number, insert in enumerate((self.insert, *self.more_inserts), start=1):

@@ -132,6 +132,7 @@ def mesh_values(scene: Scene, settings: MeshSettings) -> dict[str, object]:
         # a wedge about the axis from the back face, else one plane layer
         "extrude": scene.cut or silo.axisymmetric,
         "axisymmetric": silo.axisymmetric,
+        "bin": False,
         "wedge_angle": WEDGE_ANGLE,
         "axis_x": silo.axis,
         "insert": scene.has_insert,
@@ -282,7 +283,10 @@ def resolve_half(scene: Scene, settings: MeshSettings) -> MeshSettings:
     try:
         # an axisymmetric silo is its half domain revolved; an asymmetric
         # scene in one is refused by validate(), with the reason
-        half = scene.silo.axisymmetric or half_domain_obstacle(scene, settings) is None
+        if scene.silo.is_3d:
+            half = bool(scene.silo.bin_symmetry)
+        else:
+            half = scene.silo.axisymmetric or half_domain_obstacle(scene, settings) is None
     except (GeometryError, ValueError, TypeError, ZeroDivisionError):
         return settings  # a malformed scene or mesh: validate() names it
     return replace(settings, half=half)
@@ -366,6 +370,11 @@ def check(case: Path, scene: Scene, share: float = 1.0) -> MeshQuality:
         meshed = volumes.sum() / share
         box = silo.volume
         exact = sum(insert.revolved_volume(silo.axis) for insert in scene.inserts)
+    elif silo.is_3d:
+        # the mesh's own height: a whole number of cells
+        meshed = volumes.sum() / share
+        box = silo.width * _extent(case)[1] * silo.bin_depth
+        exact = 0.0
     else:
         # the mesh's own box: its height is a whole number of cells
         width, height, thickness = _extent(case)

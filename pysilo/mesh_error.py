@@ -325,6 +325,10 @@ def estimate(config: RunConfig, ladders: Path = SCENE_LADDERS, ladder: Path = LA
     the scene ladders (`ladders`) inside its range; the reason where
     neither speaks for the run."""
     scene, mesh = config.scene, config.mesh
+    if scene.silo.is_3d:
+        return ErrorEstimate(
+            None, None, "", "a 3d bin's mesh error is not estimated: no mesh ladder of a 3d bin has been run"
+        )
     if config.model not in MODELLED:
         return ErrorEstimate(None, None, "", _NO_FAMILY.get(config.model, f"no mesh family for {config.model}"))
     if mesh.edge_refinement and config.numerics.max_co > EDGE_FAMILY_MAX_CO + 1e-12:

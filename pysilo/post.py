@@ -278,7 +278,7 @@ def static_fraction(case: Path, config: RunConfig, time: str) -> StaticFraction:
     grains = alpha >= 0.5
     static = grains & (speed < STATIC_SPEED)
     silo = config.scene.silo
-    if config.mesh.half:
+    if "x" in config.symmetry_planes:
         # the half domain's cells stand for their mirror images too: the
         # regions of inserts off the axis are counted on both sides
         centres = np.vstack([centres, mirrored(centres, silo.axis)])
@@ -332,6 +332,11 @@ def wall_cells(centres: NDArray, config: RunConfig) -> NDArray:
     left, right = silo.orifice_span
     side = np.abs(x - silo.axis) > 0.5 * silo.width - dx
     base = (y - silo.base_height(x) < dx) & ((x < left) | (x > right))
+    if silo.is_3d:
+        z = centres[:, 2]
+        (left, right), (front, back) = silo.outlet_x_span, silo.outlet_z_span
+        side |= np.abs(z - 0.5 * silo.bin_depth) > 0.5 * silo.bin_depth - dx
+        base = (y < dx) & ((x < left) | (x > right) | (z < front) | (z > back))
     return side | base
 
 
@@ -379,6 +384,8 @@ class _Frame:
     alpha: NDArray
     velocity: NDArray
     pressure: NDArray
+    slice_z: float | None = None
+    """A 3d bin's: the plane of the vertical slice shown."""
 
     @property
     def speed(self) -> NDArray:
@@ -390,7 +397,18 @@ def _frame(case: Path, config: RunConfig, time: str) -> _Frame:
     alpha = read_field(case, "alpha.granular", time)
     velocity = read_field(case, "U", time)[:, :2]
     pressure = read_field(case, "p", time)
-    if config.mesh.half:
+    plane = None
+    if config.scene.silo.is_3d:
+        # a 3d bin shown by its vertical slice through the outlet's centre
+        # in z: the cells that slice crosses
+        size = np.cbrt(cell_volumes(case))
+        plane = 0.5 * sum(config.scene.silo.outlet_z_span)
+        # half-open: a plane on a face between two layers (or on the mirror
+        # plane) is in the layer below it only
+        low, high = centres[:, 2] - 0.5 * size, centres[:, 2] + 0.5 * size
+        crossed = (low < plane - 1e-9 * size) & (plane <= high + 1e-9 * size)
+        centres, alpha, velocity, pressure = centres[crossed], alpha[crossed], velocity[crossed], pressure[crossed]
+    if "x" in config.symmetry_planes:
         # the half domain shown as the whole silo: its mirror image in the axis
         centres = np.vstack([centres, mirrored(centres, config.scene.silo.axis)])
         alpha, pressure = np.concatenate([alpha, alpha]), np.concatenate([pressure, pressure])
@@ -401,7 +419,7 @@ def _frame(case: Path, config: RunConfig, time: str) -> _Frame:
     longest = np.max(np.linalg.norm(xy - np.roll(xy, 1, axis=1), axis=2), axis=1)
     dx = config.scene.silo.width / config.mesh.cells_across
     tri.set_mask((longest > 3 * dx) | (alpha[tri.triangles].mean(axis=1) < 0.5))
-    return _Frame(float(time), tri, alpha, velocity, pressure)
+    return _Frame(float(time), tri, alpha, velocity, pressure, plane)
 
 
 def draw_field(ax: Any, frame: _Frame, config: RunConfig, name: str) -> None:
@@ -449,7 +467,8 @@ def draw_field(ax: Any, frame: _Frame, config: RunConfig, name: str) -> None:
         bar.set_ticks([0.25, 0.75], labels=["flowing", "static"])
     _draw_silo(ax, config)
     shapes = " + ".join(i.shape for i in config.scene.inserts) or "none"
-    ax.set_title(f"{shapes}: {'speed' if name == 'velocity' else name} at t = {frame.time:g}")
+    where = f", slice z = {frame.slice_z:g}" if frame.slice_z is not None else ""
+    ax.set_title(f"{shapes}: {'speed' if name == 'velocity' else name} at t = {frame.time:g}{where}")
 
 
 def _gridded_velocity(frame: _Frame, gx: NDArray, gy: NDArray, dx: float) -> tuple[np.ma.MaskedArray, ...]:

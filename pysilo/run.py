@@ -21,6 +21,7 @@ from pathlib import Path
 from foamlib import FoamFile
 
 from . import case as case_module
+from . import config as config_module
 from . import foam
 from .execution import available_cores
 from .fields import complete_field_times, times
@@ -253,10 +254,15 @@ def _end_time(case: Path) -> float:
 def _decompose(case: Path, ranks: int, resume: bool) -> None:
     path = Path(case) / "system" / "decomposeParDict"
     path.unlink(missing_ok=True)
+    saved = Path(case) / case_module.CONFIG_NAME
+    config = config_module.load(saved) if saved.is_file() else None
+    # one cell thick: slabs across the width; a 3d bin: boxes (Debian's
+    # OpenFOAM has scotch and metis as stubs only)
+    split = [ranks, 1, 1] if config is None or not config.scene.silo.is_3d else boxes(ranks, _bin_extent(config))
     with FoamFile(path) as decomposition:
         decomposition["numberOfSubdomains"] = ranks
         decomposition["method"] = "hierarchical"
-        decomposition["coeffs"] = {"n": [ranks, 1, 1], "order": "xyz"}
+        decomposition["coeffs"] = {"n": split, "order": "xyz"}
     processors = list(Path(case).glob("processor*"))
     if resume and len(processors) == ranks:
         return
@@ -264,3 +270,30 @@ def _decompose(case: Path, ranks: int, resume: bool) -> None:
         shutil.rmtree(folder)
     args = ["decomposePar", "-force"] + (["-latestTime"] if resume else [])
     foam.run(args, case, log_name="decomposePar")
+
+
+def boxes(ranks: int, extent: tuple[float, float, float]) -> list[int]:
+    """How many subdomains along x, y and z: each prime factor of `ranks`,
+    largest first, cuts the axis whose subdomains are then longest, so
+    that the faces between ranks stay few."""
+    split = [1, 1, 1]
+    factors, n, p = [], ranks, 2
+    while n > 1:
+        while n % p == 0:
+            factors.append(p)
+            n //= p
+        p += 1
+    for factor in sorted(factors, reverse=True):
+        axis = max(range(3), key=lambda k: extent[k] / split[k])
+        split[axis] *= factor
+    return split
+
+
+def _bin_extent(config: config_module.RunConfig) -> tuple[float, float, float]:
+    """A 3d bin's meshed extent: its mirror planes halve the width and the depth."""
+    silo, planes = config.scene.silo, config.symmetry_planes
+    return (
+        silo.width * (0.5 if "x" in planes else 1.0),
+        silo.height,
+        silo.bin_depth * (0.5 if "z" in planes else 1.0),
+    )

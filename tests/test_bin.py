@@ -1,0 +1,110 @@
+"""The 3d bin: its keys and refusals, the mirror planes it is meshed to, its
+block mesh and outlet patch, and a coarse discharge that keeps its grains."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pysilo import case, config, mesh, post, run
+from pysilo.config import ConfigError
+from pysilo.fields import cell_centres, cell_volumes, function_object_table
+
+#: A small bin: 24 x 24 across, 36 high, filled to 30, a square outlet of 8
+#: (8 cells across at one cell a grain)
+SMALL_BIN = {"geometry": "3d", "width": 24.0, "height": 36.0, "fill_height": 30.0, "orifice": 8.0}
+
+
+def small_bin(**silo) -> dict:
+    return {
+        "silo": {**SMALL_BIN, **silo},
+        "insert": {"shape": "none"},
+        "mesh": {"cells_across": 24, "orifice_refinement": 0},
+        "run": {"end_time": 12.0, "stop_tolerance": 0},
+    }
+
+
+@pytest.mark.parametrize(
+    "silo, domain, share",
+    [
+        ({}, "quarter", 0.25),
+        ({"outlet_x": 6.0}, "half", 0.5),  # off the width's middle: mirrored across the depth only
+        ({"outlet_x": 6.0, "outlet_z": 6.0}, "full", 1.0),
+        ({"outlet_depth": 16.0}, "quarter", 0.25),  # a centred slot
+    ],
+)
+def test_a_bin_is_meshed_to_the_mirror_planes_it_has(silo, domain, share):
+    configured = config.from_mapping(small_bin(**silo))
+    assert configured.domain == domain and configured.domain_share == share
+    full = config.from_mapping(
+        {**small_bin(**silo), "mesh": {"cells_across": 24, "orifice_refinement": 0, "half": False}}
+    )
+    assert full.domain == "full" and full.domain_share == 1.0
+
+
+@pytest.mark.parametrize(
+    "settings, message",
+    [
+        (
+            {"silo": {"depth": 10.0}},
+            r"silo.depth = 10.0 applies to a 3d bin only \(silo.geometry = '3d'; got 'planar'\)",
+        ),
+        ({"silo": {**SMALL_BIN, "outlet_x": 22.0}}, r"silo.outlet_x = 22.0 puts the outlet from 18 to 26, outside"),
+        ({"silo": {**SMALL_BIN, "hopper_angle": 60.0}}, r"silo.hopper_angle = 60: a 3d bin has a flat base"),
+        ({"silo": SMALL_BIN, "insert": {"shape": "diamond"}}, r"insert.shape = 'diamond': a 3d bin takes no insert"),
+        (
+            {"silo": {**SMALL_BIN, "outlet_x": 6.5}, "insert": {"shape": "none"}, "mesh": {"cells_across": 24}},
+            r"silo.outlet_x: the outlet's edge at 2.5 is 2.500 cells from the wall",
+        ),
+        (
+            {"silo": SMALL_BIN, "insert": {"shape": "none"}, "mesh": {"cells_across": 24, "edge_refinement": 1}},
+            r"mesh.edge_refinement = 1: a 3d bin is refined in boxes about its outlet",
+        ),
+    ],
+)
+def test_a_bin_refuses_what_it_cannot_be_before_anything_runs(settings, message):
+    with pytest.raises(ConfigError, match=message):
+        config.from_mapping(settings)
+
+
+def test_the_ranks_split_the_longest_side_first():
+    assert run.boxes(2, (12.0, 36.0, 12.0)) == [1, 2, 1]
+    assert run.boxes(6, (24.0, 36.0, 24.0)) == [2, 3, 1]
+    assert run.boxes(64, (75.0, 150.0, 75.0)) == [4, 8, 2]
+    assert np.prod(run.boxes(12, (10.0, 10.0, 10.0))) == 12
+
+
+def test_the_quarter_bin_meshes_with_its_outlet_a_patch_of_its_own(tmp_path, foam_env):
+    configured = config.from_mapping({**small_bin(), "mesh": {"cells_across": 24, "orifice_refinement": 1}})
+    folder = case.write_case(configured, tmp_path / "bin")
+    quality = case.mesh_quality(configured, folder)
+    assert quality.ok and quality.area_error < 1e-9
+    areas = mesh.patch_areas(folder)
+    # the quarter's share of the 8 x 8 outlet, its two mirror planes, and the walls
+    assert areas["outlet"] == pytest.approx(16.0, rel=1e-9)
+    assert areas["axis"] == pytest.approx(12 * 36, rel=1e-9) and areas["midplane"] == pytest.approx(12 * 36, rel=1e-9)
+    assert areas["walls"] == pytest.approx(2 * 12 * 36 + 12 * 12 - 16, rel=1e-9)
+    # one level about the outlet: its box's cells are split in all three directions
+    centres, volumes = cell_centres(folder), cell_volumes(folder)
+    assert volumes.min() == pytest.approx(1 / 8) and volumes.max() == pytest.approx(1.0)
+    fine = volumes < 0.5
+    assert centres[fine, 1].max() < 16.0 and centres[fine, 0].min() > 16 - 12 - 1e-9
+
+
+def test_a_coarse_quarter_bin_drains_through_its_outlet_and_keeps_its_grains(tmp_path, foam_env):
+    configured = config.from_mapping(small_bin())
+    folder = case.write_case(configured, tmp_path / "bin")
+    record = run.run_case(folder, progress=False)
+    results = post.post_process(folder, record)
+    volume = function_object_table(folder, "grainVolume")
+    outflow = function_object_table(folder, "outflow")
+    lost = volume[0, 1] - volume[-1, 1]
+    drained = np.trapezoid(np.interp(volume[:, 0], outflow[:, 0], outflow[:, 1]), volume[:, 0])
+    assert lost > 0.05 * volume[0, 1]
+    assert drained == pytest.approx(lost, rel=0.005)
+    # the whole bin's fill: 24 x 24 x 30, from the quarter
+    assert volume[0, 1] / configured.domain_share == pytest.approx(24 * 24 * 30, rel=1e-9)
+    # Q, the whole bin's volume rate: measured 107.5 on this mesh to t = 15 (the full domain: see docs/bin.md)
+    assert results.flow_rate.Q == pytest.approx(107.5, rel=0.05)
+    assert 0.0 < results.static_fraction.total < 0.3
+    assert (folder / "pictures" / "velocity.png").stat().st_size > 5000
