@@ -19,7 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import record  # noqa: E402
 
-from pysilo import case, config, pipeline, run  # noqa: E402
+from pysilo import case, config, pipeline, run, walls  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
 from pysilo.fields import cell_count  # noqa: E402
 from pysilo.markdown import table  # noqa: E402
@@ -72,6 +72,7 @@ def main() -> int:
                 f"{q.Q:.2f} +- {q.uncertainty:.2f}",
                 f"{100 * (q.Q / full.flow_rate.Q - 1):+.2f}%",
                 f"{s.total:.4f}",
+                " / ".join(f"{walls.largest(r.wall_stress)[w][0]:.2f}" for w in ("left", "right", "front")),
                 f"{r.cost.wall_time:.0f}" if r.cost else "",
             ]
         )
@@ -98,10 +99,22 @@ def main() -> int:
             f"A bin 24 x 24 across and 36 high, filled to 30, with a square outlet of 8 (one cell a grain, no "
             f"refinement), base model from rest to t = {args.end_time:g}; Q is the whole bin's volume rate, against "
             "the full domain's. The eccentric outlet lies against the wall at x = 0 (its centre at x = 4), and its "
-            "bin is meshed as the half mirrored across the depth.",
+            "bin is meshed as the half mirrored across the depth. The walls' normal stress (p / (rho_s g d)) up "
+            "their middle lines at t = 15, its largest on each: the left wall is the one the eccentric outlet "
+            "lies against.",
             "",
             *table(
-                ["case", "domain", "cells", "Q", "against the full domain", "static fraction", "wall time (s)"], rows
+                [
+                    "case",
+                    "domain",
+                    "cells",
+                    "Q",
+                    "against the full domain",
+                    "static fraction",
+                    "largest wall stress, left / right / front",
+                    "wall time (s)",
+                ],
+                rows,
             ),
             "",
             f"The cost of a cell and step at fixed steps (200 of 0.02), one run after the other; core-microseconds "

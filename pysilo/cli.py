@@ -9,7 +9,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import __version__, mesh_error, pipeline
+from . import __version__, mesh_error, pipeline, walls
 from . import case as case_module
 from . import config as config_module
 from . import post as post_module
@@ -142,6 +142,12 @@ def _print_results(folder: Path, results: Results) -> None:
         from .engineering import summary
 
         print(summary(results))
+    if results.wall_stress:
+        peaks = walls.largest(results.wall_stress)
+        print(
+            "  the side walls' largest normal stress (p / (rho_s g d)): "
+            + ", ".join(f"{name} {p:.2f} at y = {y:g}" for name, (p, y) in peaks.items())
+        )
     print(f"  pictures: {', '.join(str(folder / p) for p in results.pictures)}")
 
 

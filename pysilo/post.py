@@ -28,6 +28,7 @@ from numpy.typing import NDArray
 from . import case as case_module
 from . import config as config_module
 from . import results as results_module
+from . import walls
 from .config import RunConfig
 from .fields import (
     binned_outflow,
@@ -549,6 +550,8 @@ def post_process(case: Path, record: RunRecord | None = None) -> Results:
     when = in_window[-1] if in_window else field_times[-1]
     static = static_fraction(case, config, when)
     pictures = contour_plots(case, config, when, case / "pictures")
+    stress = walls.wall_stress(case, config, when)
+    pictures.append(walls.plot(stress, float(when), case / "pictures" / "wall_stress.png"))
     if record is not None:
         shared = case_module.shared_spin_up(case) or {}
         cost: Cost | None = Cost(
@@ -572,6 +575,7 @@ def post_process(case: Path, record: RunRecord | None = None) -> Results:
         pictures=tuple(str(p.relative_to(case)) for p in pictures),
         cost=cost,
         spin_up_end=handover,
+        wall_stress=stress,
     )
     results.save(case)
     return results

@@ -114,6 +114,9 @@ class Results:
     per unit depth) or volume (axisymmetric) at phi_max, as Q counts them."""
     bulk_at_static: float = float("nan")
     """The same at the static fraction's time."""
+    wall_stress: dict[str, list[tuple[float, float]]] = field(default_factory=dict)
+    """Per side wall, (y, normal stress) up its middle line at the static
+    fraction's time (walls.wall_stress)."""
 
     @property
     def model(self) -> str:
@@ -138,6 +141,7 @@ class Results:
             "start": self.config.start,
             "fill_bulk": self.fill_bulk,
             "bulk_at_static": self.bulk_at_static,
+            "wall_stress": {name: [list(point) for point in points] for name, points in self.wall_stress.items()},
         }
         error = mesh_error.estimate(self.config)
         data["mesh_error"] = {
@@ -171,6 +175,9 @@ class Results:
             spin_up_end=float(data.get("spin_up_end", 0.0)),
             fill_bulk=float(data.get("fill_bulk", float("nan"))),
             bulk_at_static=float(data.get("bulk_at_static", float("nan"))),
+            wall_stress={
+                name: [(float(y), float(p)) for y, p in points] for name, points in data.get("wall_stress", {}).items()
+            },
         )
 
     def save(self, case: Path) -> Path:

@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pysilo import case, config, mesh, post, run
+from pysilo import case, config, mesh, post, run, walls
+from pysilo import results as results_module
 from pysilo.config import ConfigError
 from pysilo.fields import cell_centres, cell_volumes, function_object_table
 
@@ -108,3 +109,28 @@ def test_a_coarse_quarter_bin_drains_through_its_outlet_and_keeps_its_grains(tmp
     assert results.flow_rate.Q == pytest.approx(107.5, rel=0.05)
     assert 0.0 < results.static_fraction.total < 0.3
     assert (folder / "pictures" / "velocity.png").stat().st_size > 5000
+    # the walls' normal stress: the quarter's two walls stand for their mirror images, the four alike
+    # by the bin's symmetry; largest at the base, below the fill's weight (rho_bulk g H = 18)
+    stress = results.wall_stress
+    assert set(stress) == {"left", "right", "front", "back"} and stress["right"] == stress["left"]
+    left, front = np.array(stress["left"]), np.array(stress["front"])
+    assert len(left) == 36 and left[:, 1] == pytest.approx(front[:, 1], rel=0.02, abs=0.05)
+    peak, height = walls.largest(stress)["left"]
+    assert height == pytest.approx(0.5) and 0.3 * 18.0 < peak < 18.0
+    assert walls.largest(results_module.load(folder).wall_stress) == walls.largest(stress)
+
+
+@pytest.mark.slow
+def test_an_eccentric_outlet_unloads_the_wall_it_lies_against(tmp_path, foam_env):
+    """The outlet against the left wall: the half domain, mirrored across the
+    depth; the left wall's stress near the base falls well below the right's
+    (measured 1.9 against 13.3 at t = 15, the right at the base)."""
+    configured = config.from_mapping({**small_bin(outlet_x=4.0), "run": {"end_time": 15.0, "stop_tolerance": 0}})
+    assert configured.domain == "half" and configured.symmetry_planes == ("z",)
+    folder = case.write_case(configured, tmp_path / "eccentric")
+    results = post.post_process(folder, run.run_case(folder, progress=False))
+    peaks = walls.largest(results.wall_stress)
+    assert peaks["left"][0] < 0.3 * peaks["right"][0] and peaks["right"][1] == pytest.approx(0.5)
+    assert results.wall_stress["front"] == results.wall_stress["back"]
+    # it discharges faster than the centred outlet (measured 140 against 107.5)
+    assert results.flow_rate.Q > 1.15 * 107.5
