@@ -321,6 +321,17 @@ def _animate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _batch(args: argparse.Namespace) -> int:
+    from . import batch
+
+    config_module.load(Path(args.config))  # refused here, not on the cluster
+    script = batch.write_script(args.config, args.case, args.np, args.scheduler, args.hours, args.out)
+    print(f"{script}: a {args.scheduler} job of {args.np} rank(s), {args.hours:g} h; submitted again, it resumes")
+    if args.submit:
+        print(batch.submit(script, args.scheduler))
+    return 0
+
+
 def _report(args: argparse.Namespace) -> int:
     from .report import build_report
 
@@ -402,6 +413,16 @@ def build_parser() -> argparse.ArgumentParser:
     animate.add_argument("--out", help="the GIF (default CASE/pictures/FIELD.gif)")
     animate.add_argument("--fps", type=_positive(int, "--fps"), default=4, help="frames per second")
     animate.set_defaults(run=_animate)
+
+    batch = commands.add_parser("batch", help="a SLURM or PBS job script for one large case, resumable")
+    batch.add_argument("config", help="configuration file (.yaml or .toml)")
+    batch.add_argument("--case", default="runs/silo", help="case folder (default runs/silo)")
+    batch.add_argument("--np", type=_positive(int, "--np"), required=True, help="MPI ranks")
+    batch.add_argument("--scheduler", choices=["slurm", "pbs"], default="slurm")
+    batch.add_argument("--hours", type=_positive(float, "--hours"), default=24.0, help="the job's time limit")
+    batch.add_argument("--out", help="the script (default CASE.slurm or CASE.pbs beside the case)")
+    batch.add_argument("--submit", action="store_true", help="submit it (sbatch or qsub must be on this machine)")
+    batch.set_defaults(run=_batch)
 
     report = commands.add_parser("report", help="an HTML report of a study's or an optimisation's results")
     report.add_argument("dir", help="study or optimisation folder")

@@ -24,7 +24,7 @@ from typing import Any
 import yaml
 
 from . import schema, units
-from .bin_mesh import bin_values
+from .bin_mesh import bin_values, cylinder_values
 from .geometry import WEDGE_ANGLE, GeometryError, Insert, Scene, Silo
 from .mesh import MeshSettings, mesh_values, resolve_half
 from .numerics import (
@@ -159,6 +159,8 @@ class RunConfig:
             return mesh_values(self.scene, self.mesh)
         self.scene.validate()
         self.mesh.validate()
+        if self.scene.silo.section == "circle":
+            return cylinder_values(self.scene, self.mesh, self.symmetry_planes)
         return bin_values(self.scene, self.mesh, self.symmetry_planes)
 
     @property

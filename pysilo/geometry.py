@@ -21,6 +21,8 @@ SHAPES = (*BUILT_IN_SHAPES, "polygon")
 REFERENCE_ORIFICE = 9.375
 MIN_CELLS_ACROSS_ORIFICE = 8
 GEOMETRIES = ("planar", "axisymmetric", "3d")
+#: A 3d bin's cross-sections
+SECTIONS = ("rectangle", "circle")
 #: The angle of the wedge an axisymmetric silo is meshed as (degrees): its
 #: cells' volumes are their meridional areas times r sin(angle), so the
 #: whole silo holds 2 pi / sin(angle) times the wedge's grains
@@ -48,6 +50,10 @@ class Silo:
     volume per time); "3d": a rectangular bin `width` x `depth` with a flat
     base and a rectangular outlet `orifice` x `outlet_depth` (Q a volume per
     time)."""
+    section: str = "rectangle"
+    """A 3d bin's cross-section: "rectangle" (`width` x `depth`, its outlet
+    a rectangle anywhere on the base) or "circle" (a cylinder of diameter
+    `width` with a centred circular outlet of diameter `orifice`)."""
     depth: float | None = None
     """A 3d bin's extent across (z); None: `width`, a square bin."""
     outlet_depth: float | None = None
@@ -85,6 +91,20 @@ class Silo:
     def _validate_bin(self) -> None:
         """The 3d keys: only for a 3d bin, and its outlet inside its base."""
         bin_keys = ("depth", "outlet_depth", "outlet_x", "outlet_z")
+        if self.section not in SECTIONS:
+            raise GeometryError(f"silo.section = {self.section!r} is unknown; allowed: {', '.join(SECTIONS)}")
+        if self.section == "circle" and not self.is_3d:
+            raise GeometryError(
+                f"silo.section = 'circle' applies to a 3d bin only (silo.geometry = '3d'; got {self.geometry!r}); "
+                "an axisymmetric silo is silo.geometry = 'axisymmetric'"
+            )
+        if self.section == "circle":
+            for name in bin_keys:
+                if getattr(self, name) is not None:
+                    raise GeometryError(
+                        f"silo.{name} = {getattr(self, name)!r}: a cylindrical bin (silo.section = 'circle') has a "
+                        "centred circular outlet of diameter silo.orifice in this version; leave it unset"
+                    )
         if not self.is_3d:
             for name in bin_keys:
                 if getattr(self, name) is not None:

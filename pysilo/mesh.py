@@ -16,6 +16,7 @@ topology per shape, where `polygon` takes any outline.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -373,7 +374,8 @@ def check(case: Path, scene: Scene, share: float = 1.0) -> MeshQuality:
     elif silo.is_3d:
         # the mesh's own height: a whole number of cells
         meshed = volumes.sum() / share
-        box = silo.width * _extent(case)[1] * silo.bin_depth
+        across = math.pi * silo.width**2 / 4 if silo.section == "circle" else silo.width * silo.bin_depth
+        box = across * _extent(case)[1]
         exact = 0.0
     else:
         # the mesh's own box: its height is a whole number of cells

@@ -41,6 +41,12 @@ class RunError(RuntimeError):
         self.case = case
         self.last_good_time = last_good_time
 
+    def __reduce__(self):
+        # whole across processes: a pool's worker hands its failure back
+        # pickled, and a default unpickling without case and time would
+        # break the pool instead
+        return (type(self), (str(self), self.case, self.last_good_time))
+
 
 def has_run(case: Path) -> bool:
     """The solver has written a time after 0 in `case`."""
@@ -91,6 +97,8 @@ def run_case(
             f"case {case} already holds results (times {', '.join(times(case)[1:])}); "
             "pass resume=True (--resume) to continue or force (--force) to start again"
         )
+    if resume and ranks > 1:
+        _reconstruct_written(case)
     start_name = prepare_resume(case) if resume else "0"
     start = float(start_name)
     if resume:
@@ -249,6 +257,22 @@ def _write_and_stop(proc: subprocess.Popen, log, case: Path) -> list[float]:
 
 def _end_time(case: Path) -> float:
     return float(FoamFile(Path(case) / "system" / "controlDict")["endTime"])
+
+
+def _reconstruct_written(case: Path) -> None:
+    """The times a parallel run wrote before it was killed (a batch job at
+    its time limit), which only its processor folders hold, into the case,
+    so that it continues from the latest; processor folders that cannot be
+    reconstructed (a time half written) are dropped, and it continues from
+    the latest time reconstructed before."""
+    if not list(Path(case).glob("processor*")):
+        return
+    try:
+        foam.run(["reconstructPar", "-newTimes"], case, log_name="reconstructPar")
+    except foam.FoamError as exc:
+        logger.warning("%s: %s; decomposing again from the latest reconstructed time", case, exc)
+        for folder in Path(case).glob("processor*"):
+            shutil.rmtree(folder)
 
 
 def _decompose(case: Path, ranks: int, resume: bool) -> None:

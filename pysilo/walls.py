@@ -47,7 +47,12 @@ def wall_stress(case: Path, config: RunConfig, time: str) -> dict[str, list[tupl
             other = 2 - axis
             line = 0.5 * extent[other]
             low, high = centres[:, other] - 0.5 * size, centres[:, other] + 0.5 * size
-            against &= (low < line - 1e-9 * size) & (line <= high + 1e-9 * size)
+            crossed = against & (low < line - 1e-9 * size) & (line <= high + 1e-9 * size)
+            if not crossed.any():
+                # a cylinder's cells along its wall are wider than their cube root: the column nearest the line
+                distance = np.where(against, np.abs(centres[:, other] - line), np.inf)
+                crossed = distance <= distance.min() + 1e-6 * size
+            against = crossed
         order = np.argsort(centres[against, 1])
         profiles[name] = [(float(y), float(p)) for y, p in zip(centres[against, 1][order], pressure[against][order])]
     for name, axis, end in _walls(config):

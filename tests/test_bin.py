@@ -61,11 +61,38 @@ def test_a_bin_is_meshed_to_the_mirror_planes_it_has(silo, domain, share):
             {"silo": SMALL_BIN, "insert": {"shape": "none"}, "mesh": {"cells_across": 24, "edge_refinement": 1}},
             r"mesh.edge_refinement = 1: a 3d bin is refined in boxes about its outlet",
         ),
+        ({"silo": {"section": "circle"}}, r"silo.section = 'circle' applies to a 3d bin only"),
+        ({"silo": {**SMALL_BIN, "section": "oval"}}, r"silo.section = 'oval' is unknown; allowed: rectangle, circle"),
+        (
+            {"silo": {**SMALL_BIN, "section": "circle", "outlet_x": 8.0}},
+            r"silo.outlet_x = 8.0: a cylindrical bin \(silo.section = 'circle'\) has a centred circular outlet",
+        ),
+        (
+            {"silo": {**SMALL_BIN, "section": "circle"}, "insert": {"shape": "none"}, "mesh": {"cells_across": 24}},
+            r"mesh.orifice_refinement = 2, mesh.edge_refinement = 0: a cylindrical bin's O-grid",
+        ),
     ],
 )
 def test_a_bin_refuses_what_it_cannot_be_before_anything_runs(settings, message):
     with pytest.raises(ConfigError, match=message):
         config.from_mapping(settings)
+
+
+@pytest.mark.parametrize("half, share", [(None, 0.25), (False, 1.0)])
+def test_a_cylindrical_bin_meshes_as_an_o_grid_with_a_circular_outlet(tmp_path, foam_env, half, share):
+    settings = small_bin(section="circle")
+    settings["mesh"] = {"cells_across": 24, "orifice_refinement": 0, "half": half}
+    configured = config.from_mapping(settings)
+    assert configured.domain_share == share
+    folder = case.write_case(configured, tmp_path / "cylinder")
+    quality = case.mesh_quality(configured, folder)
+    # the arcs' points sit where the flat faces between them keep the exact areas
+    assert quality.ok and quality.area_error < 1e-9
+    areas = mesh.patch_areas(folder)
+    assert areas["outlet"] == pytest.approx(share * np.pi * 4.0**2, rel=1e-9)
+    assert ("axis" in areas and "midplane" in areas) == (share == 0.25)
+    volumes = cell_volumes(folder)
+    assert volumes.sum() / share == pytest.approx(np.pi * 12.0**2 * 36, rel=1e-9)
 
 
 def test_the_ranks_split_the_longest_side_first():

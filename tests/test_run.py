@@ -1,5 +1,7 @@
 """The runner's divergence watch, failure reports and MPI runs."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from foamlib import FoamFile
@@ -325,3 +327,11 @@ def test_a_resumed_run_keeps_the_longer_time_names_openfoam_wrote(tmp_path):
     assert FoamFile(control)["timePrecision"] == 8
     case.keep_time_name(tmp_path, "22.82352941")
     assert FoamFile(control)["timePrecision"] == 10
+
+
+def test_a_run_error_survives_the_trip_back_from_a_worker():
+    import pickle
+
+    error = run.RunError("the solver diverged at t = 1.2", Path("/tmp/case"), "1")
+    again = pickle.loads(pickle.dumps(error))
+    assert str(again) == str(error) and again.case == Path("/tmp/case") and again.last_good_time == "1"
