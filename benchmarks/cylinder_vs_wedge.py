@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """The 3d cylindrical bin against the axisymmetric wedge: the same cylinder
 (diameter, height, fill, a centred circular outlet) on meshes of the same
-cell size, refined together; each family's converged Q by Richardson where
-it has three levels. Finished runs are reused.
+cell size, refined together; each family's converged Q by Richardson (at the
+cell sizes' own ratios) where it has three levels. Finished runs are reused.
 
     .venv/bin/python benchmarks/cylinder_vs_wedge.py --dir runs/bench-cylinder --record
 
@@ -12,6 +12,7 @@ Output: <dir>/<geometry>-<cells>/ (the runs), the record docs/validation/cylinde
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -22,7 +23,6 @@ import record  # noqa: E402
 
 from pysilo import config, pipeline  # noqa: E402
 from pysilo import results as results_module  # noqa: E402
-from pysilo.converged import richardson  # noqa: E402
 from pysilo.execution import run_all  # noqa: E402
 from pysilo.markdown import table  # noqa: E402
 
@@ -50,6 +50,35 @@ def _run(job: tuple[str, int, float, Path]) -> results_module.Results:
         }
         pipeline.run_silo(config.from_mapping(data), folder, ranks=1, force=True, progress=False)
     return results_module.load(folder)
+
+
+#: Below this observed order three meshes are taken as not yet converging (the edge family's lowest is 0.8)
+MIN_ORDER = 0.5
+
+
+def extrapolated(sizes: list[float], values: list[float]) -> tuple[float, float] | None:
+    """Q(h) = Q0 - c h^p through three meshes of cell sizes `sizes` (any
+    ratios): (Q0, p), or None where the steps do not shrink as a power."""
+    (h0, h1, h2), (q0, q1, q2) = sizes, values
+    target = (q1 - q0) / (q2 - q1) if q2 != q1 else math.inf
+    if not 0 < target < math.inf:
+        return None
+
+    def ratio(p: float) -> float:
+        return (h0**p - h1**p) / (h1**p - h2**p)
+
+    low, high = 0.05, 6.0
+    if not min(ratio(low), ratio(high)) <= target <= max(ratio(low), ratio(high)):
+        return None
+    for _ in range(200):
+        middle = 0.5 * (low + high)
+        if (ratio(middle) - target) * (ratio(low) - target) > 0:
+            low = middle
+        else:
+            high = middle
+    p = 0.5 * (low + high)
+    c = (q1 - q0) / (h0**p - h1**p)
+    return q0 + c * h0**p, p
 
 
 def main() -> int:
@@ -88,7 +117,14 @@ def main() -> int:
     if len(levels) >= 3:
         for g in GEOMETRIES:
             qs = [found[(g, n)].flow_rate.Q for n in levels[-3:]]
-            converged[g] = richardson(*qs)
+            converged[g] = extrapolated([CYLINDER["width"] / n for n in levels[-3:]], qs)
+            if converged[g] is not None and converged[g][1] < MIN_ORDER:
+                notes.append(
+                    f"- {g}: Q by level {', '.join(f'{q:.2f}' for q in qs)}: its steps shrink as order "
+                    f"{converged[g][1]:.2f}, too slowly to extrapolate (not yet in the asymptotic range)"
+                )
+                converged[g] = None
+                continue
             notes.append(
                 f"- {g}: converged Q {converged[g][0]:.1f}, order {converged[g][1]:.2f} (Richardson over "
                 f"{', '.join(str(n) for n in levels[-3:])} across)"
