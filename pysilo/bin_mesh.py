@@ -98,22 +98,11 @@ def bin_values(scene: Scene, settings: MeshSettings, symmetry: tuple[str, ...]) 
         "bin": True,
         "width": xs[-1],
         "depth": zs[-1],
-        "height": height,
-        "vertices": vertices,
-        "blocks": blocks,
         "arcs": [],
-        "patches": {name: f for name, f in faces.items() if f},
-        "mirror_patches": [MIRROR_PATCHES[plane] for plane in symmetry],
         "orifice_levels": levels,
         "bin_boxes": boxes,
         "thickness": silo.bin_depth,
-        "cut": False,
-        "extrude": False,
-        "axisymmetric": False,
-        "insert": False,
-        "hopper": False,
-        "half": bool(symmetry),
-        "n_y": n_y,
+        **_blocks(vertices, blocks, faces, symmetry, height, n_y),
     }
 
 
@@ -220,15 +209,25 @@ def cylinder_values(scene: Scene, settings: MeshSettings, symmetry: tuple[str, .
         "bin": True,
         "width": silo.width,
         "depth": silo.width,
-        "height": height,
-        "vertices": vertices,
-        "blocks": blocks,
         "arcs": [(a, b, middle) for (a, b), middle in edges.items()],
-        "patches": {name: f for name, f in faces.items() if f},
-        "mirror_patches": [MIRROR_PATCHES[plane] for plane in symmetry],
         "orifice_levels": 0,
         "bin_boxes": [],
         "thickness": silo.width,
+        **_blocks(vertices, blocks, faces, symmetry, height, n_y),
+    }
+
+
+def _blocks(
+    vertices: list, blocks: list[Block], faces: dict[str, list], symmetry: tuple[str, ...], height: float, n_y: int
+) -> dict[str, object]:
+    """The template values every 3d bin's blockMesh shares: its blocks and
+    patches, and the planar silo's switches all off."""
+    return {
+        "height": height,
+        "vertices": vertices,
+        "blocks": blocks,
+        "patches": {name: f for name, f in faces.items() if f},
+        "mirror_patches": [MIRROR_PATCHES[plane] for plane in symmetry],
         "cut": False,
         "extrude": False,
         "axisymmetric": False,
