@@ -11,6 +11,7 @@ Output: <dir>/<case>/ (the runs), the record docs/validation/bin.md.
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
 from pathlib import Path
 
@@ -131,6 +132,16 @@ def main() -> int:
     print(text)
     print(f"quarter against full: {100 * (quarter.flow_rate.Q / full.flow_rate.Q - 1):+.2f}%")
     if args.record:
+        pictures = args.dir / "eccentric" / "pictures"
+        for name, copy in (
+            ("static_3d.png", "bin-eccentric-static.png"),
+            ("wall_stress.png", "bin-eccentric-walls.png"),
+        ):
+            shutil.copy(pictures / name, record.RECORDS / copy)
+        text += (
+            "\nThe eccentric outlet's static grains and its walls' normal stress at t = 15:\n\n"
+            "![static grains](bin-eccentric-static.png) ![wall stress](bin-eccentric-walls.png)\n"
+        )
         (record.RECORDS / "bin.md").write_text(record.header("The 3d bin") + "\n" + text)
     return 0
 

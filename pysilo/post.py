@@ -373,7 +373,33 @@ def contour_plots(case: Path, config: RunConfig, time: str, out_dir: Path) -> li
         path = out_dir / f"{name}.png"
         fig.savefig(path, dpi=110, bbox_inches="tight")
         written.append(path)
+    if config.scene.silo.is_3d:
+        written.append(static_zone_3d(case, config, time, out_dir / "static_3d.png"))
     return written
+
+
+def static_zone_3d(case: Path, config: RunConfig, time: str, path: Path) -> Path:
+    """A 3d bin's static grains in the whole bin (the mesh's part and its
+    mirror images), seen from above a corner, coloured by height."""
+    silo = config.scene.silo
+    centres = cell_centres(case)
+    alpha = read_field(case, "alpha.granular", time)
+    speed = np.linalg.norm(read_field(case, "U", time), axis=1)
+    points = centres[(alpha >= 0.5) & (speed < STATIC_SPEED)]
+    if "x" in config.symmetry_planes:
+        points = np.vstack([points, points * [-1, 1, 1] + [silo.width, 0, 0]])
+    if "z" in config.symmetry_planes:
+        points = np.vstack([points, points * [1, 1, -1] + [0, 0, silo.bin_depth]])
+    fig = Figure(figsize=(5.6, 5))
+    ax = fig.add_subplot(projection="3d")
+    if len(points):
+        shown = ax.scatter(points[:, 0], points[:, 2], points[:, 1], c=points[:, 1], s=4, cmap="cividis")
+        fig.colorbar(shown, ax=ax, label="y / d", shrink=0.6)
+    ax.set(xlim=(0, silo.width), ylim=(0, silo.bin_depth), zlim=(0, silo.height))
+    ax.set(xlabel="x / d", ylabel="z / d", zlabel="y / d")
+    ax.set_title(f"static grains (|u| < {STATIC_SPEED:g}) at t = {float(time):g}")
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    return path
 
 
 @dataclass(frozen=True)

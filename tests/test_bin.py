@@ -136,6 +136,7 @@ def test_a_coarse_quarter_bin_drains_through_its_outlet_and_keeps_its_grains(tmp
     assert results.flow_rate.Q == pytest.approx(107.5, rel=0.05)
     assert 0.0 < results.static_fraction.total < 0.3
     assert (folder / "pictures" / "velocity.png").stat().st_size > 5000
+    assert (folder / "pictures" / "static_3d.png").stat().st_size > 5000
     # the walls' normal stress: the quarter's two walls stand for their mirror images, the four alike
     # by the bin's symmetry; largest at the base, below the fill's weight (rho_bulk g H = 18)
     stress = results.wall_stress
