@@ -162,3 +162,22 @@ def test_an_eccentric_outlet_unloads_the_wall_it_lies_against(tmp_path, foam_env
     assert results.wall_stress["front"] == results.wall_stress["back"]
     # it discharges faster than the centred outlet (measured 140 against 107.5)
     assert results.flow_rate.Q > 1.15 * 107.5
+
+
+def test_a_study_runs_3d_bins_and_tabulates_them(tmp_path, foam_env):
+    """A study's grid over a 3d key: the centred outlet (the quarter) and one
+    against a wall (the half), each case's Q and wall stress in the table."""
+    import yaml
+
+    from pysilo import study as study_module
+
+    base = {**small_bin(), "run": {"end_time": 10.0, "stop_tolerance": 0}}
+    file = tmp_path / "bins.yaml"
+    file.write_text(yaml.safe_dump({"name": "bins", "base": base, "grid": {"silo.outlet_x": [12.0, 4.0]}}))
+    table = study_module.run_study(study_module.load_study(str(file)), tmp_path / "sweep", jobs=2, progress=False)
+    assert list(table.status) == ["completed", "completed"]
+    centred, against = table.iloc[0], table.iloc[1]
+    assert centred.cells == 5184 and against.cells == 2 * 5184
+    # against the wall it discharges faster (measured 140 against 107.5 to t = 15)
+    assert against.Q > 1.1 * centred.Q
+    assert centred.mesh_error_note.startswith("a 3d bin's mesh error is not estimated")
