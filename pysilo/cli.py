@@ -152,7 +152,9 @@ def _print_results(folder: Path, results: Results) -> None:
 
 
 def _say_domain(config: config_module.RunConfig) -> None:
-    if config.scene.silo.is_3d and config.domain != "full":
+    if config.scene.silo.is_3d:
+        if config.domain == "full":
+            return
         planes = " and ".join(
             {"x": "across the width's middle", "z": "across the depth's middle"}[p] for p in config.symmetry_planes
         )
@@ -161,8 +163,6 @@ def _say_domain(config: config_module.RunConfig) -> None:
             "Q (a volume per time), the static fractions and the pictures are the whole bin's "
             "(mesh.half=false for the full domain)"
         )
-    elif config.scene.silo.is_3d:
-        pass
     elif config.scene.silo.axisymmetric:
         print(
             "axisymmetric: the half domain turned about the axis as a wedge; Q (a volume per time) and the "

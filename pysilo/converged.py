@@ -242,11 +242,11 @@ def _mapped(folder: Path) -> Path:
 
 def _finer(
     config: RunConfig, folder: Path, first: Path, start: str, *, ranks: int | None, force: bool, progress: bool
-) -> tuple[Path, run.RunRecord | None]:
+) -> run.RunRecord | None:
     """Run (or reuse, or resume) a finer mesh in `folder`, started from the
-    first mesh's flow at `start`; None as the record where it had run."""
+    first mesh's flow at `start`; None where it had run."""
     if not force and (folder / MESH_RUN_NAME).is_file():
-        return folder, None
+        return None
     if force or not _mapped(folder).is_file():
         case_module.write_case(config, folder, force=True)
         field_files = [f for f in (folder / "0").iterdir() if f.is_file()]
@@ -261,7 +261,7 @@ def _finer(
     record = run.run_case(folder, ranks=ranks, resume=True, progress=progress)
     if record.status == "interrupted":
         raise KeyboardInterrupt
-    return folder, record
+    return record
 
 
 def _measure(folder: Path, config: RunConfig, window: tuple[float, float]) -> tuple[float, float]:
@@ -306,7 +306,8 @@ def run_converged(
     ]
     for levels, name in enumerate(FINER, start=1):
         finer = finer_config(config, levels, end_time=window[1])
-        where, record = _finer(finer, folder / name, folder, start, ranks=ranks, force=force, progress=progress)
+        where = folder / name
+        record = _finer(finer, where, folder, start, ranks=ranks, force=force, progress=progress)
         if record is None:
             runs.append(MeshRun(**json.loads((where / MESH_RUN_NAME).read_text())))
             continue

@@ -139,3 +139,11 @@ def binned_outflow(
     """The outflow rate -dM/dt of a mass history (t, M) in each bin between
     consecutive `edges`, `width` apart."""
     return -np.diff(np.interp(edges, t, mass)) / width
+
+
+def crossing(coordinate: NDArray[np.float64], size: NDArray[np.float64], plane: float) -> NDArray[np.bool_]:
+    """The cells a plane at `plane` crosses, from their centres' `coordinate`
+    and sizes along it; half-open, so that a plane on a face between two
+    layers (or on a mirror plane) is in the layer below it only."""
+    low, high = coordinate - 0.5 * size, coordinate + 0.5 * size
+    return (low < plane - 1e-9 * size) & (plane <= high + 1e-9 * size)

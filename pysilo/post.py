@@ -35,6 +35,7 @@ from .fields import (
     cell_centres,
     cell_volumes,
     complete_field_times,
+    crossing,
     grain_mass_table,
     read_field,
 )
@@ -387,7 +388,7 @@ def static_zone_3d(case: Path, config: RunConfig, time: str, path: Path) -> Path
     speed = np.linalg.norm(read_field(case, "U", time), axis=1)
     points = centres[(alpha >= 0.5) & (speed < STATIC_SPEED)]
     if "x" in config.symmetry_planes:
-        points = np.vstack([points, points * [-1, 1, 1] + [silo.width, 0, 0]])
+        points = np.vstack([points, mirrored(points, silo.axis)])
     if "z" in config.symmetry_planes:
         points = np.vstack([points, points * [1, 1, -1] + [0, 0, silo.bin_depth]])
     fig = Figure(figsize=(5.6, 5))
@@ -430,10 +431,7 @@ def _frame(case: Path, config: RunConfig, time: str) -> _Frame:
         # in z: the cells that slice crosses
         size = np.cbrt(cell_volumes(case))
         plane = 0.5 * sum(config.scene.silo.outlet_z_span)
-        # half-open: a plane on a face between two layers (or on the mirror
-        # plane) is in the layer below it only
-        low, high = centres[:, 2] - 0.5 * size, centres[:, 2] + 0.5 * size
-        crossed = (low < plane - 1e-9 * size) & (plane <= high + 1e-9 * size)
+        crossed = crossing(centres[:, 2], size, plane)
         centres, alpha, velocity, pressure = centres[crossed], alpha[crossed], velocity[crossed], pressure[crossed]
     if "x" in config.symmetry_planes:
         # the half domain shown as the whole silo: its mirror image in the axis

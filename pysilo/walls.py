@@ -15,7 +15,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .config import RunConfig
-from .fields import cell_centres, cell_volumes, read_field
+from .fields import cell_centres, cell_volumes, crossing, read_field
 
 #: Each side wall: (its name, the axis it is normal to, at the low or the high end)
 WALLS = (("left", 0, "low"), ("right", 0, "high"), ("front", 2, "low"), ("back", 2, "high"))
@@ -38,16 +38,17 @@ def wall_stress(case: Path, config: RunConfig, time: str) -> dict[str, list[tupl
     extent = {0: silo.width, 2: silo.bin_depth if silo.is_3d else 0.0}
     mirrored_in = {0: "x" in config.symmetry_planes, 2: "z" in config.symmetry_planes}
     profiles: dict[str, list[tuple[float, float]]] = {}
-    for name, axis, end in _walls(config):
+    low_end = {axis: name for name, axis, end in WALLS if end == "low"}
+    for name, axis, end in _walls(config):  # each low end before its high one
         if end == "high" and mirrored_in[axis]:
-            continue  # its mirror image's, below
+            profiles[name] = profiles[low_end[axis]]
+            continue
         wall = 0.0 if end == "low" else extent[axis]
         against = np.abs(centres[:, axis] - wall) < size
         if silo.is_3d:
             other = 2 - axis
             line = 0.5 * extent[other]
-            low, high = centres[:, other] - 0.5 * size, centres[:, other] + 0.5 * size
-            crossed = against & (low < line - 1e-9 * size) & (line <= high + 1e-9 * size)
+            crossed = against & crossing(centres[:, other], size, line)
             if not crossed.any():
                 # a cylinder's cells along its wall are wider than their cube root: the column nearest the line
                 distance = np.where(against, np.abs(centres[:, other] - line), np.inf)
@@ -55,10 +56,7 @@ def wall_stress(case: Path, config: RunConfig, time: str) -> dict[str, list[tupl
             against = crossed
         order = np.argsort(centres[against, 1])
         profiles[name] = [(float(y), float(p)) for y, p in zip(centres[against, 1][order], pressure[against][order])]
-    for name, axis, end in _walls(config):
-        if end == "high" and mirrored_in[axis]:
-            profiles[name] = profiles[next(n for n, a, e in WALLS if a == axis and e == "low")]
-    return {name: profiles[name] for name, _, _ in _walls(config)}
+    return profiles
 
 
 def largest(profiles: dict[str, list[tuple[float, float]]]) -> dict[str, tuple[float, float]]:
